@@ -1,0 +1,39 @@
+# SPDX-License-Identifier: Apache-2.0
+# One static library per stage (internal C++ API, used by tools and tests) and the
+# shared library marionette::marionette that exports only the C API.
+
+# lib/core: images, arena, pixel formats, geometry. Highway kernels are compiled for
+# every target hwy/foreach_target.h lists and chosen at run time.
+add_library(marionette_core STATIC
+  core/arena.cpp
+  core/geometry.cpp
+  core/status.cpp
+  core/pixel_format.cpp
+  core/pixel_format_reference.cpp
+  core/pixel_format_hwy.cpp)
+target_include_directories(marionette_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(marionette_core PUBLIC PkgConfig::HWY)
+mn_target_defaults(marionette_core)
+
+# lib/model: the articulated model and its file format (model.json).
+add_library(marionette_model STATIC model/model.cpp model/model_io.cpp)
+target_link_libraries(marionette_model PUBLIC marionette_core PRIVATE nlohmann_json::nlohmann_json)
+mn_target_defaults(marionette_model)
+
+# lib/capi: the C boundary.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
+               ${PROJECT_BINARY_DIR}/include/marionette/version.h @ONLY)
+add_library(marionette SHARED capi/capi.cpp)
+add_library(marionette::marionette ALIAS marionette)
+include(GenerateExportHeader)
+generate_export_header(marionette BASE_NAME MN
+  EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/marionette/export.h)
+target_include_directories(marionette PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(marionette PRIVATE marionette_core marionette_model)
+set_target_properties(marionette PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  LINK_FLAGS "-Wl,--exclude-libs,ALL")
+mn_target_defaults(marionette)

@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: Apache-2.0
+// Names for Status values.
+#include "core/status.h"
+
+namespace mn {
+
+const char* status_str(Status s) {
+  switch (s) {
+    case Status::kOk: return "ok";
+    case Status::kInvalidArgument: return "invalid argument";
+    case Status::kUnsupportedFormat: return "unsupported format";
+    case Status::kTruncatedFrame: return "truncated frame";
+    case Status::kSizeMismatch: return "size mismatch";
+    case Status::kOutOfMemory: return "out of memory";
+    case Status::kIoError: return "i/o error";
+    case Status::kCorruptData: return "corrupt data";
+    case Status::kCount: break;
+  }
+  return "unknown status";
+}
+
+}  // namespace mn

@@ -1,0 +1,6 @@
+# SPDX-License-Identifier: Apache-2.0
+# The real `marionette` binary on generated sequences and on broken inputs.
+mn_add_test(cli_test integration SOURCES cli_test.cpp cli_runner.cpp
+  LIBS marionette_toolkit nlohmann_json::nlohmann_json)
+add_dependencies(cli_test marionette_cli)
+mn_add_test(frame_source_test integration SOURCES frame_source_test.cpp cli_runner.cpp LIBS marionette_toolkit)

@@ -1,0 +1,9 @@
+# SPDX-License-Identifier: Apache-2.0
+mn_add_test(core_test unit
+  SOURCES core/arena_test.cpp core/geometry_test.cpp core/image_test.cpp core/pixel_format_test.cpp
+  LIBS marionette_core PkgConfig::HWY)
+mn_add_test(model_test unit SOURCES model/model_io_test.cpp LIBS marionette_model)
+if(MARIONETTE_BUILD_TOOLS)
+  mn_add_test(synth_test unit SOURCES synth/synth_test.cpp LIBS marionette_toolkit)
+  mn_add_test(eval_test unit SOURCES eval/assignment_test.cpp eval/eval_test.cpp LIBS marionette_toolkit)
+endif()

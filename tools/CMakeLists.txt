@@ -1,0 +1,19 @@
+# SPDX-License-Identifier: Apache-2.0
+# The host CLI `marionette` and the libraries behind its subcommands, which the
+# integration tests link too.
+add_library(marionette_tool_common STATIC common/args.cpp common/progress.cpp common/frame_source.cpp)
+target_include_directories(marionette_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(marionette_tool_common PUBLIC marionette_core ${OpenCV_LIBS})
+mn_target_defaults(marionette_tool_common)
+
+add_subdirectory(synth)
+add_subdirectory(eval)
+
+add_library(marionette_toolkit INTERFACE)
+target_link_libraries(marionette_toolkit INTERFACE marionette_synth marionette_eval marionette_tool_common)
+
+add_executable(marionette_cli marionette/main.cpp)
+set_target_properties(marionette_cli PROPERTIES OUTPUT_NAME marionette)
+target_link_libraries(marionette_cli PRIVATE marionette_toolkit)
+mn_target_defaults(marionette_cli)
+install(TARGETS marionette_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

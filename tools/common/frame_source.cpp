@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: Apache-2.0
+// Frames from a directory or a video file (see frame_source.h).
+#include "common/frame_source.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <stdexcept>
+
+namespace mn::tools {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string size_str(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// Every frame becomes 8-bit BGR, whatever the file held (grey, alpha, 16-bit).
+cv::Mat to_bgr8(const cv::Mat& m) {
+  cv::Mat out = m;
+  if (m.depth() == CV_16U) m.convertTo(out, CV_8U, 1.0 / 257.0);
+  if (out.channels() == 1) cv::cvtColor(out, out, cv::COLOR_GRAY2BGR);
+  if (out.channels() == 4) cv::cvtColor(out, out, cv::COLOR_BGRA2BGR);
+  return out;
+}
+
+class DirectorySource final : public FrameSource {
+ public:
+  DirectorySource(std::string dir, std::vector<std::string> files) : dir_(std::move(dir)), files_(std::move(files)) {
+    const cv::Mat first = cv::imread(files_[0], cv::IMREAD_UNCHANGED);
+    if (first.empty()) throw std::runtime_error(files_[0] + ": cannot decode image");
+    width_ = first.cols;
+    height_ = first.rows;
+  }
+  bool next(cv::Mat* bgr) override {
+    if (index_ + 1 >= static_cast<int>(files_.size())) return false;
+    const std::string& f = files_[index_ + 1];
+    const cv::Mat m = cv::imread(f, cv::IMREAD_UNCHANGED);
+    if (m.empty()) throw std::runtime_error(f + ": cannot decode image");
+    if (m.cols != width_ || m.rows != height_)
+      throw std::runtime_error(f + ": frame is " + size_str(m.cols, m.rows) + " but the first frame is " +
+                               size_str(width_, height_));
+    *bgr = to_bgr8(m);
+    ++index_;
+    return true;
+  }
+  int index() const override { return index_; }
+  int count() const override { return static_cast<int>(files_.size()); }
+  int width() const override { return width_; }
+  int height() const override { return height_; }
+
+ private:
+  std::string dir_;
+  std::vector<std::string> files_;
+  int index_ = -1;
+  int width_ = 0, height_ = 0;
+};
+
+class VideoSource final : public FrameSource {
+ public:
+  explicit VideoSource(const std::string& path) : path_(path), cap_(path) {
+    if (!cap_.isOpened()) throw std::runtime_error(path + ": not a frames directory or a video OpenCV can read");
+    if (!cap_.read(pending_) || pending_.empty()) throw std::runtime_error(path + ": video holds no frames");
+    width_ = pending_.cols;
+    height_ = pending_.rows;
+  }
+  bool next(cv::Mat* bgr) override {
+    cv::Mat m;
+    if (!pending_.empty()) {
+      m = pending_;
+      pending_.release();
+    } else if (!cap_.read(m) || m.empty()) {
+      return false;
+    }
+    if (m.cols != width_ || m.rows != height_)
+      throw std::runtime_error(path_ + ": frame " + std::to_string(index_ + 1) + " changes size to " +
+                               size_str(m.cols, m.rows));
+    *bgr = to_bgr8(m);
+    ++index_;
+    return true;
+  }
+  int index() const override { return index_; }
+  int count() const override { return -1; }
+  int width() const override { return width_; }
+  int height() const override { return height_; }
+
+ private:
+  std::string path_;
+  cv::VideoCapture cap_;
+  cv::Mat pending_;
+  int index_ = -1;
+  int width_ = 0, height_ = 0;
+};
+
+}  // namespace
+
+std::vector<std::string> list_frame_files(const std::string& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::unique_ptr<FrameSource> FrameSource::open(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    // A generated sequence keeps its frames in DIR/frames.
+    std::string dir = path;
+    if (list_frame_files(dir).empty() && fs::is_directory(fs::path(path) / "frames", ec))
+      dir = (fs::path(path) / "frames").string();
+    auto files = list_frame_files(dir);
+    if (files.empty()) throw std::runtime_error(path + ": directory holds no *.png or *.jpg frames");
+    return std::make_unique<DirectorySource>(dir, std::move(files));
+  }
+  if (!fs::exists(path, ec)) throw std::runtime_error(path + ": no such file or directory");
+  return std::make_unique<VideoSource>(path);
+}
+
+}  // namespace mn::tools

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: Apache-2.0
+// Recorded input (DESIGN.md): a directory of frames (sorted *.png / *.jpg / *.jpeg)
+// or any video file OpenCV reads, delivered one BGR frame at a time with its
+// 0-based index. Problems (an empty directory, an unreadable frame, a frame whose
+// size differs from the first) are errors that name the file, never a crash.
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace mn::tools {
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// Opens a directory or a video; throws std::runtime_error naming `path` when it
+  /// holds no frames or cannot be opened.
+  static std::unique_ptr<FrameSource> open(const std::string& path);
+
+  /// The next frame (8-bit, 3 channels, BGR) into *bgr; false at the end. Throws
+  /// std::runtime_error naming the frame when it cannot be decoded or its size
+  /// differs from the first frame's.
+  virtual bool next(cv::Mat* bgr) = 0;
+  /// Index of the frame the last next() returned.
+  virtual int index() const = 0;
+  /// Frame count when known up front (directories), else -1.
+  virtual int count() const = 0;
+  virtual int width() const = 0;
+  virtual int height() const = 0;
+};
+
+/// The sorted frame files of a directory (*.png, *.jpg, *.jpeg, case-insensitive).
+std::vector<std::string> list_frame_files(const std::string& dir);
+
+}  // namespace mn::tools

@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: Apache-2.0
+// Pose stream reading (see pose_log.h).
+#include "eval/pose_log.h"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace mn::tools {
+
+Status parse_pose_log(const std::string& text, std::vector<PoseRecord>* out, std::string* error) {
+  std::istringstream in(text);
+  std::string line;
+  std::vector<PoseRecord> poses;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    auto fail = [&](const std::string& why) {
+      if (error) *error = "line " + std::to_string(n) + ": " + why;
+      return Status::kCorruptData;
+    };
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception&) {
+      return fail("not a JSON object");
+    }
+    if (!j.is_object()) return fail("not a JSON object");
+    auto type = j.find("type");
+    if (type == j.end() || !type->is_string()) return fail("message without a \"type\"");
+    if (type->get<std::string>() != "pose") continue;
+    PoseRecord p;
+    auto frame = j.find("frame");
+    if (frame == j.end() || !frame->is_number_integer() || frame->get<long long>() < 0 ||
+        frame->get<long long>() > 1000000000)
+      return fail("pose without a non-negative integer \"frame\"");
+    p.frame = frame->get<int>();
+    if (auto seq = j.find("seq"); seq != j.end() && seq->is_number_integer()) p.seq = seq->get<long>();
+    auto joints = j.find("joints");
+    if (joints == j.end() || !joints->is_array()) return fail("pose without a \"joints\" array");
+    for (const auto& e : *joints) {
+      auto parent = e.find("parent"), child = e.find("child"), x = e.find("x"), y = e.find("y");
+      if (!e.is_object() || parent == e.end() || child == e.end() || x == e.end() || y == e.end() ||
+          !parent->is_number_integer() || !child->is_number_integer() || !x->is_number() || !y->is_number())
+        return fail("pose joint needs integer parent, child and numeric x, y");
+      p.joints.push_back({parent->get<int>(), child->get<int>(), {x->get<double>(), y->get<double>()}});
+    }
+    poses.push_back(std::move(p));
+  }
+  *out = std::move(poses);
+  return Status::kOk;
+}
+
+Status load_pose_log(const std::string& path, std::vector<PoseRecord>* out, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (error) *error = path + ": cannot open";
+    return Status::kIoError;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  std::string why;
+  const Status s = parse_pose_log(ss.str(), out, &why);
+  if (s != Status::kOk && error) *error = path + ": " + why;
+  return s;
+}
+
+}  // namespace mn::tools

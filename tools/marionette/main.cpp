@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: Apache-2.0
+// `marionette`, the host CLI: one subcommand per job (DESIGN.md "CLI").
+// Usage errors exit 2, runtime errors exit 1; both print one line on stderr that
+// names the subcommand and the file or argument at fault.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "common/args.h"
+#include "eval/eval_command.h"
+#include "synth/synth_command.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* usage;
+  int (*run)(int, char**);
+};
+
+const Command kCommands[] = {
+    {"synth", "synth SCENE --out DIR [--frames N] [--seed S] [--size WxH] [--noise SIGMA] [--jpeg Q] [--flicker] "
+              "[--same-sleeve] [--blank START:COUNT] [--ref N]   scenes: upper-body, walker-leg, arm, sway, zoom",
+     mn::tools::run_synth},
+    {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
+};
+
+// Subcommands of the contract that later stages bring; named here so that a user
+// gets a precise answer instead of "unknown command".
+const char* const kNotYetBuilt[] = {"acquire", "track", "replay", "overlay", "bench"};
+
+void usage(std::FILE* to) {
+  std::fprintf(to, "usage: marionette COMMAND [ARGS]\n");
+  for (const auto& c : kCommands) std::fprintf(to, "  marionette %s\n", c.usage);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    usage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string name = argv[1];
+  for (const auto& c : kCommands) {
+    if (name != c.name) continue;
+    try {
+      return c.run(argc - 2, argv + 2);
+    } catch (const mn::tools::UsageError& e) {
+      std::fprintf(stderr, "marionette %s: %s\nusage: marionette %s\n", c.name, e.what(), c.usage);
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "marionette %s: %s\n", c.name, e.what());
+      return 1;
+    }
+  }
+  for (const char* n : kNotYetBuilt)
+    if (name == n) {
+      std::fprintf(stderr, "marionette %s: not built yet in this version\n", n);
+      return 2;
+    }
+  std::fprintf(stderr, "marionette: unknown command '%s'\n", name.c_str());
+  usage(stderr);
+  return 2;
+}
