@@ -7,8 +7,7 @@
 
 namespace mn {
 
-Arena::Arena(void* memory, std::size_t size)
-    : base_(static_cast<unsigned char*>(memory)), size_(memory ? size : 0) {}
+Arena::Arena(void* memory, std::size_t size) : base_(static_cast<unsigned char*>(memory)), size_(memory ? size : 0) {}
 
 Arena::Arena(std::size_t size) : owned_(true) {
   // aligned_alloc wants a size that is a multiple of the alignment.

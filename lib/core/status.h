@@ -6,13 +6,13 @@ namespace mn {
 
 enum class Status {
   kOk = 0,
-  kInvalidArgument,  // a null pointer, a size of zero, an unknown enum value
+  kInvalidArgument,    // a null pointer, a size of zero, an unknown enum value
   kUnsupportedFormat,  // a pixel format or size this build cannot take
-  kTruncatedFrame,   // fewer bytes than the format and size need
-  kSizeMismatch,     // a frame whose size differs from the configured one
-  kOutOfMemory,      // the fixed arena is exhausted
-  kIoError,          // a file could not be read or written
-  kCorruptData,      // a file or message that does not parse or fails validation
+  kTruncatedFrame,     // fewer bytes than the format and size need
+  kSizeMismatch,       // a frame whose size differs from the configured one
+  kOutOfMemory,        // the fixed arena is exhausted
+  kIoError,            // a file could not be read or written
+  kCorruptData,        // a file or message that does not parse or fails validation
   kCount
 };
 

@@ -22,10 +22,10 @@ struct BoxI {
 struct ModelLink {
   int id = 0;
   int parent = -1;
-  BoxI bbox;             // tight box of the support in the reference frame, pixels
-  Vec2 centroid;         // centre of mass of the support, image coordinates
-  double area = 0.0;     // support size, pixels
-  std::string texture;   // sidecar RGBA PNG (alpha = support), relative to model.json; may be empty
+  BoxI bbox;            // tight box of the support in the reference frame, pixels
+  Vec2 centroid;        // centre of mass of the support, image coordinates
+  double area = 0.0;    // support size, pixels
+  std::string texture;  // sidecar RGBA PNG (alpha = support), relative to model.json; may be empty
 };
 
 /// A rotational joint between `parent` and `child` (link ids); x, y in image

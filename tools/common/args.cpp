@@ -46,8 +46,7 @@ std::int64_t Args::integer(const std::string& name, std::int64_t fallback, std::
   errno = 0;
   char* end = nullptr;
   const long long x = std::strtoll(v->c_str(), &end, 10);
-  if (v->empty() || *end != '\0' || errno != 0)
-    throw UsageError("--" + name + " wants an integer, got '" + *v + "'");
+  if (v->empty() || *end != '\0' || errno != 0) throw UsageError("--" + name + " wants an integer, got '" + *v + "'");
   if (x < lo || x > hi)
     throw UsageError("--" + name + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + *v);
   return x;

@@ -23,8 +23,7 @@ class Args {
  public:
   /// `value_options` take a value (`--out DIR`), `flag_options` do not (`--json`).
   /// Anything else starting with "--" is an error, as is a missing value.
-  Args(int argc, char** argv, const std::set<std::string>& value_options,
-       const std::set<std::string>& flag_options);
+  Args(int argc, char** argv, const std::set<std::string>& value_options, const std::set<std::string>& flag_options);
 
   const std::vector<std::string>& positional() const { return positional_; }
   bool has(const std::string& name) const { return values_.count(name) > 0 || flags_.count(name) > 0; }

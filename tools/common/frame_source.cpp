@@ -100,7 +100,8 @@ std::vector<std::string> list_frame_files(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {
     if (!e.is_regular_file()) continue;
     std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());

@@ -24,9 +24,9 @@ struct JointScore {
 
 struct EvalReport {
   int reference_frame = 0;
-  int found = 0;     // ground-truth joints matched by a model joint
-  int expected = 0;  // ground-truth joints
-  int spurious = 0;  // model joints matched to no ground-truth joint
+  int found = 0;                        // ground-truth joints matched by a model joint
+  int expected = 0;                     // ground-truth joints
+  int spurious = 0;                     // model joints matched to no ground-truth joint
   std::optional<double> ref_mean_px;    // mean ref_px over found joints
   std::optional<double> track_mean_px;  // mean over found joints of mean_px; empty without poses
   std::vector<JointScore> joints;       // one per ground-truth joint, in gt order

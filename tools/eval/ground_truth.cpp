@@ -71,8 +71,8 @@ Status parse_ground_truth(const std::string& text, GroundTruth* out, std::string
       const std::string where = "joints[" + std::to_string(i) + "]";
       if (!e.is_object()) throw GtError(where + " is not an object");
       GroundTruthJoint g;
-      for (auto [key, dst] : {std::pair<const char*, std::string*>{"name", &g.name}, {"parent", &g.parent},
-                              {"child", &g.child}}) {
+      for (auto [key, dst] :
+           {std::pair<const char*, std::string*>{"name", &g.name}, {"parent", &g.parent}, {"child", &g.child}}) {
         auto it = e.find(key);
         if (it == e.end() || !it->is_string()) throw GtError(where + ": missing string field \"" + key + "\"");
         *dst = it->get<std::string>();

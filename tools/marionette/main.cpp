@@ -20,8 +20,9 @@ struct Command {
 };
 
 const Command kCommands[] = {
-    {"synth", "synth SCENE --out DIR [--frames N] [--seed S] [--size WxH] [--noise SIGMA] [--jpeg Q] [--flicker] "
-              "[--same-sleeve] [--blank START:COUNT] [--ref N]   scenes: upper-body, walker-leg, arm, sway, zoom",
+    {"synth",
+     "synth SCENE --out DIR [--frames N] [--seed S] [--size WxH] [--noise SIGMA] [--jpeg Q] [--flicker] "
+     "[--same-sleeve] [--blank START:COUNT] [--ref N]   scenes: upper-body, walker-leg, arm, sway, zoom",
      mn::tools::run_synth},
     {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
 };

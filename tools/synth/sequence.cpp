@@ -9,6 +9,7 @@
 #include <set>
 #include <stdexcept>
 #include <system_error>
+#include <vector>
 
 #include "common/progress.h"
 #include "model/model_io.h"
@@ -89,21 +90,25 @@ void make_dir(const fs::path& dir) {
     throw std::runtime_error("cannot create output directory " + dir.string() + (ec ? ": " + ec.message() : ""));
 }
 
-/// Removes numbered frames and model textures that the new sequence does not contain.
+/// Removes numbered frames and model textures that the new sequence does not contain
+/// (listed first, removed after, so the directory is never changed while iterated).
 void remove_stale(const fs::path& frames_dir, const std::set<std::string>& keep_frames, const fs::path& dir,
                   const std::set<std::string>& keep_textures) {
+  std::vector<fs::path> stale;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(frames_dir, ec)) {
-    const std::string name = e.path().filename().string();
-    if (e.path().extension() == ".png" && all_digits(e.path().stem().string()) && !keep_frames.count(name))
-      fs::remove(e.path(), ec);
-  }
+  for (const auto& e : fs::directory_iterator(frames_dir, ec))
+    if (e.path().extension() == ".png" && all_digits(e.path().stem().string()) &&
+        !keep_frames.count(e.path().filename().string()))
+      stale.push_back(e.path());
   for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
     const std::string stem = e.path().stem().string();
-    if (e.path().extension() == ".png" && stem.rfind("model_gt_link", 0) == 0 &&
-        all_digits(stem.substr(13)) && !keep_textures.count(name))
-      fs::remove(e.path(), ec);
+    if (e.path().extension() == ".png" && stem.rfind("model_gt_link", 0) == 0 && all_digits(stem.substr(13)) &&
+        !keep_textures.count(e.path().filename().string()))
+      stale.push_back(e.path());
+  }
+  for (const auto& p : stale) {
+    fs::remove(p, ec);
+    if (ec) throw std::runtime_error("cannot remove stale " + p.string() + ": " + ec.message());
   }
 }
 

@@ -47,8 +47,9 @@ TEST(ModelIo, RoundTripsEveryField) {
 
 TEST(ModelIo, WritesTheDesignKeysInOrder) {
   const std::string j = model_to_json(TwoLinkModel());
-  EXPECT_EQ(j.rfind("{\"format\":\"marionette-model\",\"version\":1,\"width\":640,\"height\":480,\"reference_frame\":10,", 0),
-            0u)
+  EXPECT_EQ(
+      j.rfind("{\"format\":\"marionette-model\",\"version\":1,\"width\":640,\"height\":480,\"reference_frame\":10,", 0),
+      0u)
       << j;
 }
 
