@@ -22,5 +22,8 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/marionette-config-version
 install(FILES ${PROJECT_BINARY_DIR}/marionette-config.cmake ${PROJECT_BINARY_DIR}/marionette-config-version.cmake
   DESTINATION ${config_dir})
 
+# The .pc file finds its prefix relative to itself, so an installed tree can be moved.
+file(RELATIVE_PATH pc_to_prefix "/root/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/root")
+set(PC_PREFIX "\${pcfiledir}/${pc_to_prefix}")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/marionette.pc.in ${PROJECT_BINARY_DIR}/marionette.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/marionette.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -2,7 +2,7 @@
 # Warning flags and sanitizers for every Marionette target (mn_target_defaults).
 add_library(marionette_build_flags INTERFACE)
 target_compile_options(marionette_build_flags INTERFACE
-  -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-unused-parameter)
+  -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor>)
 if(MARIONETTE_WERROR)
   target_compile_options(marionette_build_flags INTERFACE -Werror)
 endif()

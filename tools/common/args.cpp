@@ -71,19 +71,16 @@ void Args::expect_positional(std::size_t n, const std::string& what) const {
 }
 
 void parse_size(const std::string& text, const std::string& option, int* width, int* height) {
+  // strtol must read from strings that outlive it, so split into named copies first.
   const auto x = text.find('x');
-  char* end = nullptr;
-  bool ok = x != std::string::npos && x > 0 && x + 1 < text.size();
-  long w = 0, h = 0;
-  if (ok) {
-    w = std::strtol(text.substr(0, x).c_str(), &end, 10);
-    ok = *end == '\0';
-  }
-  if (ok) {
-    h = std::strtol(text.substr(x + 1).c_str(), &end, 10);
-    ok = *end == '\0';
-  }
-  if (!ok) throw UsageError("--" + option + " wants WIDTHxHEIGHT (e.g. 640x480), got '" + text + "'");
+  const std::string w_text = x == std::string::npos ? "" : text.substr(0, x);
+  const std::string h_text = x == std::string::npos ? "" : text.substr(x + 1);
+  char* w_end = nullptr;
+  char* h_end = nullptr;
+  const long w = std::strtol(w_text.c_str(), &w_end, 10);
+  const long h = std::strtol(h_text.c_str(), &h_end, 10);
+  if (w_text.empty() || h_text.empty() || *w_end != '\0' || *h_end != '\0')
+    throw UsageError("--" + option + " wants WIDTHxHEIGHT (e.g. 640x480), got '" + text + "'");
   if (w < 16 || h < 16 || w > 8192 || h > 8192)
     throw UsageError("--" + option + " sides must be in [16, 8192], got '" + text + "'");
   *width = static_cast<int>(w);

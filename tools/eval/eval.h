@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "eval/ground_truth.h"
+#include "common/ground_truth.h"
 #include "eval/pose_log.h"
 #include "model/model.h"
 

@@ -3,35 +3,24 @@
 #include "synth/ground_truth.h"
 
 #include <algorithm>
-#include <nlohmann/json.hpp>
 
 namespace mn::synth {
 
-std::string gt_json(const Scene& scene, int frames) {
-  nlohmann::ordered_json j;
-  j["width"] = scene.width();
-  j["height"] = scene.height();
-  j["fps"] = 30;
-  j["frames"] = frames;
-  j["links"] = scene.link_names();
-  j["static_links"] = scene.static_links();
-  nlohmann::ordered_json joints = nlohmann::ordered_json::array();
-  for (const SceneJoint& sj : scene.joints())
-    joints.push_back({{"name", sj.name},
-                      {"parent", scene.link_names()[sj.parent]},
-                      {"child", scene.link_names()[sj.child]}});
-  j["joints"] = joints;
-  nlohmann::ordered_json positions = nlohmann::ordered_json::object();
+tools::GroundTruth ground_truth(const Scene& scene, int frames) {
+  tools::GroundTruth gt;
+  gt.width = scene.width();
+  gt.height = scene.height();
+  gt.fps = 30;
+  gt.frames = frames;
+  gt.links = scene.link_names();
+  gt.static_links = scene.static_links();
   for (std::size_t k = 0; k < scene.joints().size(); ++k) {
-    nlohmann::ordered_json track = nlohmann::ordered_json::array();
-    for (int t = 0; t < frames; ++t) {
-      const Vec2 p = scene.joint_position(static_cast<int>(k), t);
-      track.push_back({p.x, p.y});
-    }
-    positions[scene.joints()[k].name] = track;
+    const SceneJoint& sj = scene.joints()[k];
+    tools::GroundTruthJoint g{sj.name, scene.link_names()[sj.parent], scene.link_names()[sj.child], {}};
+    for (int t = 0; t < frames; ++t) g.positions.push_back(scene.joint_position(static_cast<int>(k), t));
+    gt.joints.push_back(std::move(g));
   }
-  j["positions"] = positions;
-  return j.dump();
+  return gt;
 }
 
 Model gt_model(const Scene& scene, int ref, ConstRgbView clean, ImageView<const std::int16_t> labels,

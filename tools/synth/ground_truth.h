@@ -6,15 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "common/ground_truth.h"
 #include "core/image.h"
 #include "model/model.h"
 #include "synth/scene.h"
 
 namespace mn::synth {
 
-/// gt.json (DESIGN.md): image size, fps 30, frame count, links, static links, joints
-/// and every joint's image position at every frame, doubles in round-trip precision.
-std::string gt_json(const Scene& scene, int frames);
+/// The ground truth of `frames` frames of `scene` (gt.json's content, DESIGN.md): image
+/// size, fps 30, links, static links, joints and every joint's position at every frame.
+tools::GroundTruth ground_truth(const Scene& scene, int frames);
 
 /// A link texture as model_gt_link<id>.png holds it: its visible support's bounding box,
 /// 4 channels R G B A (alpha 255 on the support).

@@ -17,8 +17,8 @@ constexpr int kSub = 4;
 
 struct LinkState {
   int link = -1;
-  Affine2 inv;         // image -> local
-  double scale = 1.0;  // image px per local unit
+  Affine2 inv;                            // image -> local
+  double scale = 1.0;                     // image px per local unit
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // image bounding box, expanded by the margin
   bool in_box(double x, double y) const { return x >= x0 && x <= x1 && y >= y0 && y <= y1; }
 };
@@ -58,7 +58,8 @@ void Renderer::render(int t, RgbView out, ImageView<std::int16_t> labels) {
     background_.resize(static_cast<std::size_t>(w) * h);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
-        background_[static_cast<std::size_t>(y) * w + x] = scene_.background_colour(bg_inv.apply({double(x), double(y)}));
+        background_[static_cast<std::size_t>(y) * w + x] =
+            scene_.background_colour(bg_inv.apply({double(x), double(y)}));
   }
 
   // Per-link inverse transforms and image boxes, topmost first.

@@ -20,9 +20,7 @@ Affine2 rotate(double angle) {
 double Wave::at(double t) const { return amp * std::sin(kTwoPi * t / period + phase); }
 
 Rgb8 quantize(const Rgbf& c) {
-  auto q = [](double v) {
-    return static_cast<std::uint8_t>(std::lround(std::min(255.0, std::max(0.0, v))));
-  };
+  auto q = [](double v) { return static_cast<std::uint8_t>(std::lround(std::min(255.0, std::max(0.0, v)))); };
   return {q(c.r), q(c.g), q(c.b)};
 }
 

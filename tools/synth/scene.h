@@ -142,8 +142,8 @@ class Scene {
   std::string name_;
   int width_ = 640, height_ = 480;
   double design_scale_ = 1.0;
-  Affine2 placement_;  // design -> image
-  Affine2 body_;       // seed jitter of the subject, design -> design
+  Affine2 placement_;                          // design -> image
+  Affine2 body_;                               // seed jitter of the subject, design -> design
   std::function<Similarity2(double)> camera_;  // design -> design; empty = fixed
   std::vector<Link> links_;
   std::vector<std::string> link_names_;

@@ -21,15 +21,13 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr double kTwoPi = 6.283185307179586;
 constexpr double kGolden = 0.6180339887498949;
 
-Shape capsule(Vec2 a, Vec2 b, double r, int material = 0) {
-  return {Shape::Kind::kCapsule, a, b, r, material};
-}
+Shape capsule(Vec2 a, Vec2 b, double r, int material = 0) { return {Shape::Kind::kCapsule, a, b, r, material}; }
 Shape ellipse(Vec2 c, double rx, double ry, int material = 0) {
   return {Shape::Kind::kEllipse, c, {rx, ry}, 0.0, material};
 }
 
 std::vector<Shape> torso_shapes() {
-  return {capsule({0, -30}, {0, 220}, 58),   // trunk, running off the bottom of the frame
+  return {capsule({0, -30}, {0, 220}, 58),     // trunk, running off the bottom of the frame
           capsule({-50, -50}, {50, -50}, 27),  // shoulders
           capsule({0, -98}, {0, -70}, 13, 1),  // neck (skin)
           ellipse({0, -136}, 29, 37, 1)};      // head (skin)
@@ -37,9 +35,7 @@ std::vector<Shape> torso_shapes() {
 constexpr double kUpperHalf = 42.0;
 const Vec2 kHandCentre{0, 88};
 std::vector<Shape> upper_arm_shapes() { return {capsule({0, -kUpperHalf}, {0, kUpperHalf}, 15)}; }
-std::vector<Shape> forearm_shapes() {
-  return {capsule({0, 0}, {0, 74}, 12), ellipse(kHandCentre, 11, 15, 1)};
-}
+std::vector<Shape> forearm_shapes() { return {capsule({0, 0}, {0, 74}, 12), ellipse(kHandCentre, 11, 15, 1)}; }
 
 }  // namespace
 
@@ -83,7 +79,9 @@ class SceneBuilder {
     return idx;
   }
 
-  void set_root(int link, std::function<Similarity2(double)> motion) { s_.links_[link].root_motion = std::move(motion); }
+  void set_root(int link, std::function<Similarity2(double)> motion) {
+    s_.links_[link].root_motion = std::move(motion);
+  }
 
   /// Joint `name` hanging `child` from `parent`; angle = rest + sum of waves.
   void add_joint(const std::string& name, int parent, int child, Vec2 in_parent, Vec2 in_child, double rest,
@@ -105,9 +103,8 @@ class SceneBuilder {
 
   /// Shoulder + elbow of one arm. side = +1 swings the arm out to image left (the
   /// subject's right arm), -1 to image right.
-  void add_arm(int torso, const std::string& upper_name, const std::string& fore_name,
-               const std::string& shoulder_name, const std::string& elbow_name, double side, double p_shoulder,
-               double p_elbow) {
+  void add_arm(int torso, const std::string& upper_name, const std::string& fore_name, const std::string& shoulder_name,
+               const std::string& elbow_name, double side, double p_shoulder, double p_elbow) {
     const int upper = add_link(upper_name, upper_arm_shapes());
     const int fore = add_link(fore_name, forearm_shapes());
     if (o_.same_sleeve) share_cloth(upper, fore);
@@ -155,7 +152,7 @@ Motion swaying(Rng& rng, double x, double y, double ax, double ay, double rot_de
     const double a = wr.at(t);
     const Similarity2 r{1.0, a, 0.0, 0.0};
     const Vec2 h = r.apply({0, 150});
-    return Similarity2{1.0, a, x + wx.at(t) + 0.0 - h.x, y + wy.at(t) + 150.0 - h.y};
+    return Similarity2{1.0, a, x + wx.at(t) - h.x, y + wy.at(t) + 150.0 - h.y};
   };
 }
 
@@ -214,8 +211,7 @@ Scene walker_leg(const SceneOptions& o) {
   });
   // The knee flexes one way only: 5..37 degrees, lagging the hip swing.
   const double flex = r.jitter(16.0, 0.1);
-  b.add_joint("knee", thigh, shin, {0, 105}, {0, 0}, (5.0 + flex) * kDeg,
-              {Wave{flex * kDeg, gait, phase + 2.0}});
+  b.add_joint("knee", thigh, shin, {0, 105}, {0, 0}, (5.0 + flex) * kDeg, {Wave{flex * kDeg, gait, phase + 2.0}});
   return b.finish({}, {0, 1});
 }
 

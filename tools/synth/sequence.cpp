@@ -56,7 +56,8 @@ void write_text_atomic(const fs::path& path, const std::string& text) {
 void write_png(const fs::path& path, const cv::Mat& image) {
   bool ok = false;
   try {
-    ok = cv::imwrite(path.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
+    ok = cv::imwrite(path.string(), image,
+                     {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY});
   } catch (const cv::Exception& e) {
     throw std::runtime_error("cannot write " + path.string() + ": " + e.what());
   }
@@ -162,7 +163,7 @@ void write_sequence(const SynthOptions& o) {
   }
   progress.finish();
 
-  write_text_atomic(dir / "gt.json", synth::gt_json(scene, o.frames));
+  write_text_atomic(dir / "gt.json", tools::ground_truth_to_json(synth::ground_truth(scene, o.frames)));
 
   std::vector<synth::LinkTexture> textures;
   const ConstRgbView clean_view(ref_clean.data, o.width, o.height, 3, static_cast<std::ptrdiff_t>(ref_clean.step));

@@ -18,13 +18,13 @@ struct SynthOptions {
   std::uint64_t seed = 1;
   int width = 640;
   int height = 480;
-  double noise = 0.0;      // Gaussian sigma per pixel and channel, 8-bit units
-  int jpeg = 0;            // JPEG round-trip quality 1..100; 0 = none
-  bool flicker = false;    // global gain 1 + 0.15 sin(...) per frame
+  double noise = 0.0;    // Gaussian sigma per pixel and channel, 8-bit units
+  int jpeg = 0;          // JPEG round-trip quality 1..100; 0 = none
+  bool flicker = false;  // global gain 1 + 0.15 sin(...) per frame
   bool same_sleeve = false;
-  int blank_start = 0;     // frames [blank_start, blank_start + blank_count) are black
+  int blank_start = 0;  // frames [blank_start, blank_start + blank_count) are black
   int blank_count = 0;
-  int ref = 10;            // reference frame of model_gt.json (clamped to frames - 1)
+  int ref = 10;  // reference frame of model_gt.json (clamped to frames - 1)
 };
 
 /// Renders and writes the sequence; std::runtime_error naming the file on failure,

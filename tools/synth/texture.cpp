@@ -47,12 +47,18 @@ Rgbf hsv(double h, double s, double v) {
   const double c = v * s, hp = h * 6.0;
   const double x = c * (1.0 - std::fabs(std::fmod(hp, 2.0) - 1.0));
   double r = 0, g = 0, b = 0;
-  if (hp < 1) r = c, g = x;
-  else if (hp < 2) r = x, g = c;
-  else if (hp < 3) g = c, b = x;
-  else if (hp < 4) g = x, b = c;
-  else if (hp < 5) r = x, b = c;
-  else r = c, b = x;
+  if (hp < 1)
+    r = c, g = x;
+  else if (hp < 2)
+    r = x, g = c;
+  else if (hp < 3)
+    g = c, b = x;
+  else if (hp < 4)
+    g = x, b = c;
+  else if (hp < 5)
+    r = x, b = c;
+  else
+    r = c, b = x;
   const double m = v - c;
   return {255.0 * (r + m), 255.0 * (g + m), 255.0 * (b + m)};
 }
@@ -66,22 +72,20 @@ Rgbf Texture::eval(Vec2 p) const {
   const double c = std::cos(angle), s = std::sin(angle);
   const double u = (c * p.x + s * p.y) / period;
   switch (pattern) {
-    case Pattern::kStripes:
-      return scale(mix(base, second, soft_square(u)), m);
+    case Pattern::kStripes: return scale(mix(base, second, soft_square(u)), m);
     case Pattern::kChecks: {
       const double v = (-s * p.x + c * p.y) / period;
       return scale(mix(base, second, 0.5 * (soft_square(u) + soft_square(v))), m);
     }
-    default:
-      return scale(base, m);
+    default: return scale(base, m);
   }
 }
 
 bool Texture::operator==(const Texture& o) const {
   auto same = [](const Rgbf& a, const Rgbf& b) { return a.r == b.r && a.g == b.g && a.b == b.b; };
   return pattern == o.pattern && same(base, o.base) && same(second, o.second) && period == o.period &&
-         angle == o.angle && noise_amp == o.noise_amp && noise_scale == o.noise_scale &&
-         weave_amp == o.weave_amp && weave_period == o.weave_period && key == o.key;
+         angle == o.angle && noise_amp == o.noise_amp && noise_scale == o.noise_scale && weave_amp == o.weave_amp &&
+         weave_period == o.weave_period && key == o.key;
 }
 
 Texture random_clothing(Rng& rng, int style, double hue) {
@@ -171,8 +175,7 @@ Rgbf BackgroundTexture::eval(Vec2 p) const {
     case 4:  // blotches
       c = mix(c, c2, clamp01(3.0 * (fbm(p, 7.0, 2, tile.ck) - 0.5) + 0.5));
       break;
-    default:
-      break;
+    default: break;
   }
   // Dark grout between tiles.
   const double edge = std::min(std::min(u, cell_w - u), std::min(v, cell_h - v));

@@ -29,15 +29,15 @@ enum class Pattern { kFabric, kStripes, kChecks, kSkin };
 /// same fields are the same function.
 struct Texture {
   Pattern pattern = Pattern::kFabric;
-  Rgbf base;            // main colour
-  Rgbf second;          // stripe / check colour
-  double period = 16.0; // stripe / check period, local units
-  double angle = 0.0;   // stripe direction, radians
+  Rgbf base;                 // main colour
+  Rgbf second;               // stripe / check colour
+  double period = 16.0;      // stripe / check period, local units
+  double angle = 0.0;        // stripe direction, radians
   double noise_amp = 0.1;    // relative amplitude of the fabric noise
   double noise_scale = 8.0;  // its lattice spacing
   double weave_amp = 0.03;   // fine weave relative amplitude
   double weave_period = 3.5;
-  std::uint64_t key = 0;     // noise key
+  std::uint64_t key = 0;  // noise key
 
   Rgbf eval(Vec2 p) const;
   bool operator==(const Texture& o) const;

@@ -237,8 +237,8 @@ TEST(SynthDeterminism, SameSeedSameBytesDifferentSeedDifferentFrames) {
   EXPECT_NE(a.joint_position(0, 13).x, c.joint_position(0, 13).x);
 
   const fs::path d1 = TempDir("det1"), d2 = TempDir("det2"), d3 = TempDir("det3");
-  const std::vector<std::string> opts = {"--frames", "4", "--size", "160x120", "--noise", "4",
-                                         "--jpeg", "80", "--flicker", "--seed", "21"};
+  const std::vector<std::string> opts = {"--frames", "4",  "--size",    "160x120", "--noise", "4",
+                                         "--jpeg",   "80", "--flicker", "--seed",  "21"};
   auto run = [&](const fs::path& d, const std::string& seed) {
     std::vector<std::string> args = {"arm", "--out", d.string()};
     args.insert(args.end(), opts.begin(), opts.end());
@@ -489,7 +489,7 @@ TEST(SynthMotion, WalkerWalksAcrossAndAway) {
   EXPECT_NEAR(s0, 1.0, 0.06);
   EXPECT_NEAR(s100 / s0, 0.6, 0.05);
   EXPECT_GT(t100.tx - t0.tx, 100.0);  // walks to the right
-  EXPECT_LT(t100.ty, t0.ty);           // and towards the horizon
+  EXPECT_LT(t100.ty, t0.ty);          // and towards the horizon
 }
 
 // ---------------------------------------------------------------------------------

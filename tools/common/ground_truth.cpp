@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // gt.json reading and writing (see ground_truth.h).
-#include "eval/ground_truth.h"
+#include "common/ground_truth.h"
 
 #include <cmath>
 #include <fstream>
@@ -121,7 +121,11 @@ std::string ground_truth_to_json(const GroundTruth& gt) {
   nlohmann::ordered_json j;
   j["width"] = gt.width;
   j["height"] = gt.height;
-  j["fps"] = gt.fps;
+  // Whole frame rates are written as integers, as in DESIGN.md's example ("fps":30).
+  if (gt.fps == std::floor(gt.fps) && gt.fps < 1e6)
+    j["fps"] = static_cast<int>(gt.fps);
+  else
+    j["fps"] = gt.fps;
   j["frames"] = gt.frames;
   j["links"] = gt.links;
   j["static_links"] = gt.static_links;
