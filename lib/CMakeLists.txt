@@ -20,6 +20,8 @@ add_library(marionette_model STATIC model/model.cpp model/model_io.cpp)
 target_link_libraries(marionette_model PUBLIC marionette_core PRIVATE nlohmann_json::nlohmann_json)
 mn_target_defaults(marionette_model)
 
+add_subdirectory(acquire)
+
 # lib/capi: the C boundary.
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
                ${PROJECT_BINARY_DIR}/include/marionette/version.h @ONLY)

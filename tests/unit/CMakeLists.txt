@@ -7,3 +7,7 @@ if(MARIONETTE_BUILD_TOOLS)
   mn_add_test(synth_test unit SOURCES synth/synth_test.cpp LIBS marionette_toolkit)
   mn_add_test(eval_test unit SOURCES eval/assignment_test.cpp eval/eval_test.cpp LIBS marionette_toolkit)
 endif()
+mn_add_test(acquire_test unit
+  SOURCES acquire/registration_test.cpp acquire/layers_test.cpp acquire/joints_test.cpp acquire/tree_test.cpp
+          acquire/features_test.cpp acquire/track_cluster_test.cpp
+  LIBS marionette_acquire opencv_imgcodecs)

@@ -111,9 +111,10 @@ std::vector<std::string> list_frame_files(const std::string& dir) {
 std::unique_ptr<FrameSource> FrameSource::open(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
-    // A generated sequence keeps its frames in DIR/frames.
+    // A generated sequence keeps its frames in DIR/frames (DIR itself holds textures).
     std::string dir = path;
-    if (list_frame_files(dir).empty() && fs::is_directory(fs::path(path) / "frames", ec))
+    if (fs::is_directory(fs::path(path) / "frames", ec) &&
+        !list_frame_files((fs::path(path) / "frames").string()).empty())
       dir = (fs::path(path) / "frames").string();
     auto files = list_frame_files(dir);
     if (files.empty()) throw std::runtime_error(path + ": directory holds no *.png or *.jpg frames");

@@ -7,6 +7,7 @@
 #include <exception>
 #include <string>
 
+#include "acquire/acquire_command.h"
 #include "common/args.h"
 #include "eval/eval_command.h"
 #include "synth/synth_command.h"
@@ -24,12 +25,14 @@ const Command kCommands[] = {
      "synth SCENE --out DIR [--frames N] [--seed S] [--size WxH] [--noise SIGMA] [--jpeg Q] [--flicker] "
      "[--same-sleeve] [--blank START:COUNT] [--ref N]   scenes: upper-body, walker-leg, arm, sway, zoom",
      mn::tools::run_synth},
+    {"acquire", "acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N] [--labels-out PNG]",
+     mn::tools::run_acquire},
     {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
 };
 
 // Subcommands of the contract that later stages bring; named here so that a user
 // gets a precise answer instead of "unknown command".
-const char* const kNotYetBuilt[] = {"acquire", "track", "replay", "overlay", "bench"};
+const char* const kNotYetBuilt[] = {"track", "replay", "overlay", "bench"};
 
 void usage(std::FILE* to) {
   std::fprintf(to, "usage: marionette COMMAND [ARGS]\n");

@@ -1,0 +1,324 @@
+// SPDX-License-Identifier: Apache-2.0
+// The acquisition pipeline (see acquire.h).
+#include "acquire/acquire.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace mn::acquire {
+
+const char* failure_str(Failure f) {
+  switch (f) {
+    case Failure::kNone: return "ok";
+    case Failure::kTooFewFrames: return "too few frames";
+    case Failure::kFramesDiffer: return "frames differ in size";
+    case Failure::kTooDark: return "frames too dark";
+    case Failure::kSaturated: return "frames saturated";
+    case Failure::kNoMotion: return "nothing moved";
+    case Failure::kTooFewTracks: return "too few tracks";
+    case Failure::kNoRelativeMotion: return "not enough relative motion";
+    case Failure::kNoJoints: return "no joints found";
+    case Failure::kCount: break;
+  }
+  return "unknown failure";
+}
+
+namespace {
+
+AcquireResult fail(AcquireResult r, Failure f, std::string why) {
+  r.failure = f;
+  r.reason = std::move(why);
+  return r;
+}
+
+// The frames' brightness and change, to refuse windows no segmentation can use.
+Failure check_window(const FrameWindow& w, int need, std::string* why) {
+  if (w.size() < need || w.rgb.size() != w.gray.size()) {
+    *why = "need at least " + std::to_string(need) + " frames, got " + std::to_string(w.size());
+    return Failure::kTooFewFrames;
+  }
+  for (int t = 0; t < w.size(); ++t)
+    if (w.gray[t].size() != w.gray[0].size() || w.gray[t].type() != CV_8UC1 || w.rgb[t].size() != w.gray[0].size() ||
+        w.rgb[t].type() != CV_8UC3) {
+      *why = "frame " + std::to_string(w.first_index + t) + " differs in size or type from the first";
+      return Failure::kFramesDiffer;
+    }
+  double mean = 0, stddev_sum = 0, change = 0;
+  for (int t = 0; t < w.size(); ++t) {
+    cv::Scalar m, s;
+    cv::meanStdDev(w.gray[t], m, s);
+    mean += m[0];
+    stddev_sum += s[0];
+    if (t > 0) change = std::max(change, cv::norm(w.gray[t], w.gray[t - 1], cv::NORM_INF));
+  }
+  mean /= w.size();
+  if (mean < 12.0) {
+    *why = "the picture is too dark (mean brightness " + std::to_string(static_cast<int>(mean)) + " of 255)";
+    return Failure::kTooDark;
+  }
+  if (mean > 243.0 && stddev_sum / w.size() < 8.0) {
+    *why = "the picture is saturated (mean brightness " + std::to_string(static_cast<int>(mean)) + " of 255)";
+    return Failure::kSaturated;
+  }
+  if (change == 0.0) {
+    *why = "all frames are identical: nothing moved";
+    return Failure::kNoMotion;
+  }
+  return Failure::kNone;
+}
+
+// The cluster motion to window frame t (identity at ref), from a TrackClusters motion indexed by t - t0.
+std::vector<MotionTrack> cluster_motions_over_window(const TrackClusters& c, int t0, int T) {
+  std::vector<MotionTrack> out(c.k);
+  for (int k = 0; k < c.k; ++k) {
+    out[k].motion.assign(T, Affine2::identity());
+    out[k].valid.assign(T, false);
+    for (std::size_t i = 0; i < c.motion[k].motion.size(); ++i) {
+      const int t = t0 + static_cast<int>(i);
+      out[k].motion[t] = c.motion[k].motion[i];
+      out[k].valid[t] = i < c.motion[k].valid.size() ? c.motion[k].valid[i] : true;
+    }
+  }
+  return out;
+}
+
+// The two passes start from the same hypotheses, but EM may let a region end up in
+// a different layer in each (two hypotheses competing for one limb). Give every
+// backward layer the index of the forward layer it overlaps most, when that is mutual.
+void match_backward_layers(const cv::Mat& fwd, int K, cv::Mat* bwd) {
+  std::vector<std::vector<int>> overlap(K, std::vector<int>(K, 0));
+  for (int y = 0; y < fwd.rows; ++y)
+    for (int x = 0; x < fwd.cols; ++x) {
+      const int a = fwd.at<int>(y, x), b = bwd->at<int>(y, x);
+      if (a >= 0 && b >= 0) ++overlap[a][b];
+    }
+  std::vector<int> map(K);
+  for (int b = 0; b < K; ++b) {
+    int best_a = b;
+    for (int a = 0; a < K; ++a)
+      if (overlap[a][b] > overlap[best_a][b]) best_a = a;
+    int best_b_for_a = b;
+    for (int b2 = 0; b2 < K; ++b2)
+      if (overlap[best_a][b2] > overlap[best_a][best_b_for_a]) best_b_for_a = b2;
+    map[b] = overlap[best_a][b] > 0 && best_b_for_a == b ? best_a : b;
+  }
+  for (int y = 0; y < bwd->rows; ++y)
+    for (int x = 0; x < bwd->cols; ++x) {
+      int& l = bwd->at<int>(y, x);
+      if (l >= 0) l = map[l];
+    }
+}
+
+// Mean squared residual I_0(x) - I_f(M_f(x)) over points and pass frames, a robust
+// (Huber) one so that occlusion does not decide.
+double photometric_cost(const FrameWindow& w, int ref, const std::vector<int>& frames,
+                        const std::vector<Affine2>& motion, const std::vector<Vec2>& pts) {
+  double sum = 0.0;
+  long n = 0;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const cv::Mat& img = w.gray[frames[f]];
+    for (const Vec2& p : pts) {
+      const Vec2 q = motion[f].apply(p);
+      if (q.x < 0 || q.y < 0 || q.x > img.cols - 1.001 || q.y > img.rows - 1.001) continue;
+      const int x0 = static_cast<int>(q.x), y0 = static_cast<int>(q.y);
+      const double fx = q.x - x0, fy = q.y - y0;
+      const double v = (1 - fy) * ((1 - fx) * img.at<std::uint8_t>(y0, x0) + fx * img.at<std::uint8_t>(y0, x0 + 1)) +
+                       fy * ((1 - fx) * img.at<std::uint8_t>(y0 + 1, x0) + fx * img.at<std::uint8_t>(y0 + 1, x0 + 1));
+      const double r = std::fabs(w.gray[ref].at<std::uint8_t>(static_cast<int>(p.y), static_cast<int>(p.x)) - v);
+      sum += r <= 10.0 ? r * r : 10.0 * (2 * r - 10.0);
+      ++n;
+    }
+  }
+  return n ? sum / n : 0.0;
+}
+
+// Layers that are one region (two hypotheses for the background, say) are merged,
+// the smaller into the larger, in both passes' labels before they are combined, so
+// that the passes do not disagree about which duplicate a pixel belongs to. The
+// smaller layer is a duplicate when the larger one's motion carries its pixels where
+// its own motion does, or explains them (almost) as well: an untextured patch fits
+// any motion, and a layer that exists only there is no region of its own.
+void merge_equal_layers(const FrameWindow& w, int ref, const LayerPass& fwd, const LayerPass& bwd, double tol_px,
+                        cv::Mat* la, cv::Mat* lb) {
+  const int K = static_cast<int>(fwd.motion.size());
+  std::vector<std::vector<Vec2>> pts(K);
+  for (int y = 0; y < la->rows; y += 3)
+    for (int x = 0; x < la->cols; x += 3) {
+      const int a = la->at<int>(y, x), b = lb->at<int>(y, x);
+      if (a >= 0) pts[a].push_back({double(x), double(y)});
+      if (b >= 0 && b != a) pts[b].push_back({double(x), double(y)});
+    }
+  std::vector<int> into(K);
+  for (int k = 0; k < K; ++k) into[k] = k;
+  // Largest first, so that every layer is compared with the big ones it may belong to.
+  std::vector<int> order(K);
+  for (int k = 0; k < K; ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return pts[a].size() > pts[b].size(); });
+  for (int ia = 0; ia < K; ++ia)
+    for (int ib = ia + 1; ib < K; ++ib) {
+      const int keep = order[ia], gone = order[ib];
+      if (into[keep] != keep || into[gone] != gone || pts[keep].empty() || pts[gone].empty()) continue;
+      const double apart = std::max(motion_disagreement(fwd.motion[keep], fwd.motion[gone], pts[gone]),
+                                    motion_disagreement(bwd.motion[keep], bwd.motion[gone], pts[gone]));
+      bool same = apart <= tol_px;
+      // The photometric test only for motions that are close anyway: a plain sleeve
+      // explains itself almost as well under a wrong motion, yet it moves.
+      if (!same && apart <= 3.0 * tol_px) {
+        const double own = photometric_cost(w, ref, fwd.frames, fwd.motion[gone], pts[gone]) +
+                           photometric_cost(w, ref, bwd.frames, bwd.motion[gone], pts[gone]);
+        const double other = photometric_cost(w, ref, fwd.frames, fwd.motion[keep], pts[gone]) +
+                             photometric_cost(w, ref, bwd.frames, bwd.motion[keep], pts[gone]);
+        same = other <= 1.25 * own + 8.0;
+      }
+      if (same) {
+        into[gone] = keep;
+        pts[keep].insert(pts[keep].end(), pts[gone].begin(), pts[gone].end());
+        pts[gone].clear();
+      }
+    }
+  for (cv::Mat* m : {la, lb})
+    for (int y = 0; y < m->rows; ++y)
+      for (int x = 0; x < m->cols; ++x) {
+        int& l = m->at<int>(y, x);
+        if (l >= 0) l = into[l];
+      }
+}
+
+}  // namespace
+
+AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  auto report = [&](const char* stage, double done) {
+    if (o.progress) o.progress(stage, done);
+  };
+  AcquireResult r;
+  std::string why;
+  const int nf = std::max(1, o.nf);
+  if (Failure f = check_window(w, 2 * nf + 1, &why); f != Failure::kNone) return fail(std::move(r), f, why);
+
+  const int T = w.size();
+  int ref = o.reference >= 0 ? o.reference : std::min(10, T / 2);
+  ref = std::clamp(ref, nf, T - 1 - nf);
+  const int t0 = std::max(0, ref - std::max(nf, o.track_half_span));
+  const int t1 = std::min(T - 1, ref + std::max(nf, o.track_half_span));
+
+  report("tracking features", 0.0);
+  const TrackSet tracks = track_features(w, ref, t0, t1, o.features);
+  r.tracks = tracks.size();
+  if (tracks.size() < 30)
+    return fail(std::move(r), Failure::kTooFewTracks,
+                "only " + std::to_string(tracks.size()) + " feature tracks survived: too little texture or light");
+
+  report("clustering tracks", 0.15);
+  const TrackClusters clusters = cluster_tracks(tracks, o.layers, o.clusters);
+  r.clusters = clusters.k;
+  const std::vector<MotionTrack> seeds = cluster_motions_over_window(clusters, t0, T);
+
+  // Hypotheses for the layers: split-and-merge regions of the dense flow, then every
+  // track cluster whose motion none of them explains on its tracks.
+  std::vector<int> fwd, bwd, pass_frames;
+  for (int i = 1; i <= nf; ++i) {
+    fwd.push_back(ref + i);
+    bwd.push_back(ref - i);
+  }
+  pass_frames = fwd;
+  pass_frames.insert(pass_frames.end(), bwd.begin(), bwd.end());
+  report("motion hypotheses", 0.2);
+  std::vector<std::vector<Affine2>> hyp;
+  for (const MotionHypothesis& h : motion_hypotheses(w, ref, pass_frames, o.hypotheses)) hyp.push_back(h.motion);
+  for (int k = 0; k < clusters.k; ++k) {
+    std::vector<Vec2> members;
+    for (int i = 0; i < tracks.size(); ++i)
+      if (clusters.label[i] == k) members.push_back(tracks.at_ref(i));
+    std::vector<Affine2> m;
+    for (int f : pass_frames) m.push_back(seeds[k].motion[f]);
+    const bool explained = std::any_of(hyp.begin(), hyp.end(), [&](const std::vector<Affine2>& h) {
+      return motion_disagreement(h, m, members) <= o.hypotheses.global_merge_px;
+    });
+    if (!explained && static_cast<int>(hyp.size()) < o.hypotheses.max_hypotheses + 4) hyp.push_back(m);
+  }
+  if (o.layers > 0 && static_cast<int>(hyp.size()) > o.layers) hyp.resize(o.layers);
+  if (hyp.size() < 2)
+    return fail(std::move(r), Failure::kNoRelativeMotion,
+                "everything moved as one region: move your arms relative to your body");
+  const int K = static_cast<int>(hyp.size());
+  std::vector<std::vector<Affine2>> init_fwd(K), init_bwd(K);
+  for (int k = 0; k < K; ++k) {
+    init_fwd[k].assign(hyp[k].begin(), hyp[k].begin() + nf);
+    init_bwd[k].assign(hyp[k].begin() + nf, hyp[k].end());
+  }
+
+  report("segmenting layers (forward)", 0.25);
+  const LayerPass forward = segment_layers(w, ref, fwd, init_fwd, o.em);
+  report("segmenting layers (backward)", 0.45);
+  const LayerPass backward = segment_layers(w, ref, bwd, init_bwd, o.em);
+  cv::Mat fwd_labels = pass_labels(forward), bwd_labels = pass_labels(backward);
+  match_backward_layers(fwd_labels, K, &bwd_labels);
+  merge_equal_layers(w, ref, forward, backward, o.hypotheses.global_merge_px, &fwd_labels, &bwd_labels);
+  r.labels = combine_labels(fwd_labels, bwd_labels);
+
+  // The EM's motions seed the link motions at the pass frames; the track clusters'
+  // cannot, since layers no longer correspond to clusters.
+  std::vector<MotionTrack> refined(K);
+  for (int k = 0; k < K; ++k) {
+    refined[k].motion.assign(T, Affine2::identity());
+    refined[k].valid.assign(T, false);
+    for (int i = 0; i < nf; ++i) {
+      refined[k].motion[fwd[i]] = forward.motion[k][i];
+      refined[k].motion[bwd[i]] = backward.motion[k][i];
+      refined[k].valid[fwd[i]] = refined[k].valid[bwd[i]] = true;
+    }
+  }
+
+  report("extracting links", 0.65);
+  const int min_area = static_cast<int>(o.min_link_area * w.width() * w.height());
+  r.links = extract_links(r.labels, K, w.rgb[ref], std::max(16, min_area));
+  if (r.links.size() < 2)
+    return fail(std::move(r), Failure::kNoRelativeMotion,
+                "fewer than two regions moved differently: move your arms relative to your body");
+  std::sort(r.links.begin(), r.links.end(), [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
+  estimate_link_motions(w, ref, refined, o.link_motion, &r.links);
+
+  report("estimating joints", 0.9);
+  std::vector<MotionTrack> motions;
+  std::vector<LinkShape> shapes;
+  for (const Link& l : r.links) {
+    motions.push_back(l.motion);
+    shapes.push_back(l.shape);
+  }
+  r.candidates = all_joint_candidates(motions, shapes, o.joint);
+  const KinematicTree tree = build_tree(static_cast<int>(r.links.size()), r.candidates, o.tree, 0);
+
+  Model& m = r.model;
+  m.width = w.width();
+  m.height = w.height();
+  m.reference_frame = w.first_index + ref;
+  for (std::size_t i = 0; i < r.links.size(); ++i) {
+    const Link& l = r.links[i];
+    ModelLink ml;
+    ml.id = static_cast<int>(i);
+    ml.parent = tree.parent[i];
+    ml.bbox = l.bbox;
+    ml.centroid = l.shape.mean;
+    ml.area = l.shape.area;
+    ml.texture = "link" + std::to_string(i) + ".png";
+    m.links.push_back(ml);
+    r.textures.push_back(l.texture);
+  }
+  // Confidence relative to the best possible (d = 0 on both supports' centres), so 1 is perfect.
+  const double best_log = -std::log(o.joint.a_d) - 2.0 * std::log(o.joint.a_s);
+  for (const JointCandidate& j : tree.joints)
+    m.joints.push_back({j.a, j.b, j.position, std::exp(j.log_confidence - best_log), j.coincidence_px});
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report("done", 1.0);
+  if (m.joints.empty())
+    return fail(std::move(r), Failure::kNoJoints,
+                "found " + std::to_string(r.links.size()) +
+                    " moving regions but no joints between them: bend your "
+                    "elbows and shoulders");
+  return r;
+}
+
+}  // namespace mn::acquire

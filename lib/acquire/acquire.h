@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: Apache-2.0
+// Model acquisition end to end (paper Sect. 3-4): feature tracks -> track clusters ->
+// layered EM (forward and backward) -> links -> joints -> kinematic tree -> model.
+// When it cannot succeed it says why, as a reason the daemon can show the user.
+#pragma once
+
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "acquire/features.h"
+#include "acquire/joints.h"
+#include "acquire/layers.h"
+#include "acquire/links.h"
+#include "acquire/motion_hypotheses.h"
+#include "acquire/track_cluster.h"
+#include "acquire/tree.h"
+#include "acquire/window.h"
+#include "model/model.h"
+
+namespace mn::acquire {
+
+/// Why acquisition failed, for the user ("move your elbows") and for tests.
+enum class Failure {
+  kNone = 0,
+  kTooFewFrames,      // fewer frames than the motion segmentation needs
+  kFramesDiffer,      // frames of different sizes or types
+  kTooDark,           // the window is (nearly) black
+  kSaturated,         // the window is (nearly) white
+  kNoMotion,          // identical frames: nothing moved at all
+  kTooFewTracks,      // too little texture to track
+  kNoRelativeMotion,  // everything moved as one: no second region to separate
+  kNoJoints,          // regions found, but no two of them share a joint
+  kCount
+};
+const char* failure_str(Failure f);
+
+struct AcquireOptions {
+  int reference = -1;             // window position of I_0; -1: frame 10 (the paper's), or the middle of a short window
+  int layers = 0;                 // K; 0 = choose from the data ("--layers auto")
+  int nf = 4;                     // N_F frames on each side for the motion segmentation
+  int track_half_span = 4;        // feature tracks over [ref - span, ref + span]
+  double min_link_area = 0.0015;  // smallest link, as a fraction of the image
+  FeatureOptions features;
+  ClusterOptions clusters;
+  HypothesisOptions hypotheses;
+  LayerOptions em;
+  LinkMotionOptions link_motion;
+  JointParams joint;
+  TreeParams tree;
+  /// Called with a stage name and the overall fraction done (0..1); may be empty.
+  std::function<void(const char* stage, double done)> progress;
+};
+
+struct AcquireResult {
+  Failure failure = Failure::kNone;
+  std::string reason;                      // a sentence for the user when failure != kNone
+  Model model;                             // links (ids 0..n-1, largest first) and joints
+  std::vector<cv::Mat> textures;           // per model link, CV_8UC4 R G B A
+  std::vector<Link> links;                 // with masks and motions over the window
+  std::vector<JointCandidate> candidates;  // every pair, for diagnostics
+  cv::Mat labels;                          // final layer labels at the reference frame (CV_32S, -1 outlier)
+  int tracks = 0;                          // feature tracks that survived
+  int clusters = 0;                        // motion clusters found in them
+  double seconds = 0.0;
+  bool ok() const { return failure == Failure::kNone; }
+};
+
+/// Learns the model of the window's subject. Never throws for bad video: the result
+/// carries the failure and its reason.
+AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o);
+
+}  // namespace mn::acquire

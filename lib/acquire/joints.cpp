@@ -1,0 +1,134 @@
+// SPDX-License-Identifier: Apache-2.0
+// Joint location, coincidence and confidence for link pairs (paper Eq. 16-21).
+#include "acquire/joints.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+namespace mn::acquire {
+namespace {
+
+bool valid_at(const MotionTrack& m, int t) {
+  return t < static_cast<int>(m.motion.size()) && t < static_cast<int>(m.valid.size()) && m.valid[t];
+}
+
+// A_ij = A_i - A_j and t_ij = t_i - t_j of Eq. 16: the residual of Eq. 15 at x is A_ij x + t_ij.
+struct RelativeMotion {
+  Eigen::Matrix2d a;
+  Eigen::Vector2d t;
+};
+
+RelativeMotion relative(const Affine2& i, const Affine2& j) {
+  RelativeMotion r;
+  r.a << i.a11 - j.a11, i.a12 - j.a12, i.a21 - j.a21, i.a22 - j.a22;
+  r.t << i.tx - j.tx, i.ty - j.ty;
+  return r;
+}
+
+}  // namespace
+
+LinkShape shape_from_mask(const cv::Mat& mask) {
+  LinkShape s;
+  if (mask.empty()) return s;
+  // binaryImage = true: every nonzero pixel weighs 1, whatever its value.
+  const cv::Moments m = cv::moments(mask, /*binaryImage=*/true);
+  if (m.m00 <= 0.0) return s;
+  s.area = m.m00;
+  s.mean = {m.m10 / m.m00, m.m01 / m.m00};
+  s.cxx = m.mu20 / m.m00;
+  s.cxy = m.mu11 / m.m00;
+  s.cyy = m.mu02 / m.m00;
+  return s;
+}
+
+double mahalanobis_half(const LinkShape& shape, Vec2 x) {
+  if (!(shape.area > 0.0)) return std::numeric_limits<double>::infinity();
+  const double sxx = shape.cxx + kPixelFootprintVariance;
+  const double syy = shape.cyy + kPixelFootprintVariance;
+  const double sxy = shape.cxy;
+  const double det = sxx * syy - sxy * sxy;
+  // A valid covariance plus the footprint term has det >= (1/12)^2; anything else is a
+  // malformed hand-made shape, for which no finite distance is meaningful.
+  if (!(det > 0.0)) return std::numeric_limits<double>::infinity();
+  const double dx = x.x - shape.mean.x, dy = x.y - shape.mean.y;
+  // (x - mu)ᵀ Sigma^-1 (x - mu) with the 2x2 inverse written out.
+  const double q = (syy * dx * dx - 2.0 * sxy * dx * dy + sxx * dy * dy) / det;
+  return 0.5 * q;
+}
+
+JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionTrack& mb, const LinkShape& sa,
+                              const LinkShape& sb, const JointParams& params) {
+  JointCandidate c;
+  c.a = a;
+  c.b = b;
+  c.log_confidence = -std::numeric_limits<double>::infinity();
+
+  const int n = static_cast<int>(std::min(ma.motion.size(), mb.motion.size()));
+  Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  int frames = 0;
+  for (int t = 0; t < n; ++t) {
+    if (!valid_at(ma, t) || !valid_at(mb, t)) continue;
+    const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
+    normal += r.a.transpose() * r.a;
+    rhs += r.a.transpose() * r.t;
+    ++frames;
+  }
+  c.frames = frames;
+  if (frames < std::max(1, params.min_frames)) return c;
+
+  // Why an unsolvable candidate is the right answer, not a guess: when A_i = A_j in every
+  // frame (the links only translate relative to each other) the residual A_ij x + t_ij is
+  // the same for every x, so every point is an equally good (or bad) joint and Eq. 16 has
+  // no unique solution. Such a pair is either one rigid body split in two or two bodies
+  // sliding past each other; neither has an observable rotational joint. The same holds
+  // along one direction when the relative deformation has rank one. Reporting -inf keeps
+  // the pair out of the tree, and a later window with relative rotation can find the
+  // joint (the paper's Sect. 7: extraction "has to be delayed until relative motion
+  // occurs"), instead of placing it wherever rounding noise happens to put it.
+  const Eigen::Matrix2d mean_normal = normal / frames;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(mean_normal, Eigen::EigenvaluesOnly);
+  const double min_eigen = eig.eigenvalues()(0);  // ascending order
+  const double floor = params.min_relative_rotation * params.min_relative_rotation;
+  if (!(min_eigen >= floor)) return c;
+
+  // Eq. 16. The matrix is symmetric positive definite here, so LDLT is exact and stable.
+  const Eigen::Vector2d x = -normal.ldlt().solve(rhs);
+
+  // Eq. 17 from the per-frame residuals rather than the expanded quadratic, which would
+  // subtract large, nearly equal numbers when the joint is good.
+  double sum_sq = 0.0;
+  for (int t = 0; t < n; ++t) {
+    if (!valid_at(ma, t) || !valid_at(mb, t)) continue;
+    const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
+    sum_sq += (r.a * x + r.t).squaredNorm();
+  }
+
+  c.solvable = true;
+  c.position = {x(0), x(1)};
+  c.coincidence_px = std::sqrt(sum_sq / frames);
+  c.s_a = mahalanobis_half(sa, c.position);
+  c.s_b = mahalanobis_half(sb, c.position);
+  // Eq. 18-21 in the log domain: c = (1/a_d) e^{-a_d d} (1/a_s^2) e^{-a_s (s_a + s_b)}.
+  // The paper's densities carry 1/a rather than a as their factor; with fixed a_d, a_s
+  // that is a constant shift and cannot change which edges the tree keeps.
+  c.log_confidence =
+      -std::log(params.a_d) - params.a_d * c.coincidence_px - 2.0 * std::log(params.a_s) - params.a_s * (c.s_a + c.s_b);
+  return c;
+}
+
+std::vector<JointCandidate> all_joint_candidates(const std::vector<MotionTrack>& tracks,
+                                                 const std::vector<LinkShape>& shapes, const JointParams& params) {
+  const int links = static_cast<int>(std::min(tracks.size(), shapes.size()));
+  std::vector<JointCandidate> out;
+  out.reserve(static_cast<size_t>(links) * static_cast<size_t>(std::max(links - 1, 0)) / 2);
+  for (int i = 0; i < links; ++i)
+    for (int j = i + 1; j < links; ++j)
+      out.push_back(estimate_joint(i, j, tracks[i], tracks[j], shapes[i], shapes[j], params));
+  return out;
+}
+
+}  // namespace mn::acquire

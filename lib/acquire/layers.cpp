@@ -1,0 +1,323 @@
+// SPDX-License-Identifier: Apache-2.0
+// Layered EM motion segmentation (see layers.h for the model and its equations).
+#include "acquire/layers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "acquire/registration.h"
+
+namespace mn::acquire {
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093453;
+
+// Psi_i of Eq. 7 at one pyramid level, with the inverses the E-step needs.
+struct LayerModel {
+  double sigma = 8.0;
+  bool shape_ready = false, color_ready = false;
+  double mx = 0, my = 0, ixx = 0, ixy = 0, iyy = 0, shape_log_norm = 0;  // inverse covariance and -log(2 pi |S|^1/2)
+  cv::Vec3d cm;
+  cv::Matx33d cinv;
+  double color_log_norm = 0;
+};
+
+// The images of one pyramid level.
+struct Level {
+  int w = 0, h = 0;
+  GradImage ref;
+  cv::Mat ref_rgb;                // CV_32FC3
+  std::vector<GradImage> frames;  // one per pass frame
+};
+
+// Residual log-likelihood sum_f log N(r_if; sigma_i) of Eq. 3 for every pixel of one
+// layer, with frames where the warped point leaves the image counted at the outlier
+// density so that leaving the frame favours no layer.
+void residual_loglik(const Level& lv, const std::vector<Affine2>& motion, double sigma, double outlier_log,
+                     cv::Mat* out, double* sq_sum, double* count) {
+  const double inv2s2 = 0.5 / (sigma * sigma);
+  const double log_norm = -0.5 * kLog2Pi - std::log(sigma);
+  out->create(lv.h, lv.w, CV_32F);
+  out->setTo(0);
+  for (std::size_t f = 0; f < lv.frames.size(); ++f) {
+    const Affine2& m = motion[f];
+    const cv::Mat& img = lv.frames[f].image;
+    for (int y = 0; y < lv.h; ++y) {
+      const float* i0 = lv.ref.image.ptr<float>(y);
+      float* o = out->ptr<float>(y);
+      double px = m.a12 * y + m.tx, py = m.a22 * y + m.ty;  // walk the row incrementally
+      for (int x = 0; x < lv.w; ++x, px += m.a11, py += m.a21) {
+        float v;
+        if (sample_bilinear(img, px, py, &v)) {
+          const double r = i0[x] - v;
+          o[x] += static_cast<float>(log_norm - inv2s2 * r * r);
+          if (sq_sum) {
+            *sq_sum += r * r;
+            *count += 1;
+          }
+        } else {
+          o[x] += static_cast<float>(outlier_log);
+        }
+      }
+    }
+  }
+}
+
+void add_shape_color(const Level& lv, const LayerModel& m, double shape_w, double color_w, cv::Mat* ll) {
+  const bool shape = shape_w > 0, color = color_w > 0;
+  for (int y = 0; y < lv.h; ++y) {
+    float* o = ll->ptr<float>(y);
+    const cv::Vec3f* rgb = lv.ref_rgb.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < lv.w; ++x) {
+      double v = 0.0;
+      if (shape && m.shape_ready) {
+        const double dx = x - m.mx, dy = y - m.my;
+        v += shape_w * (m.shape_log_norm - 0.5 * (m.ixx * dx * dx + 2 * m.ixy * dx * dy + m.iyy * dy * dy));
+      }
+      if (color && m.color_ready) {
+        const cv::Vec3d d(rgb[x][0] - m.cm[0], rgb[x][1] - m.cm[1], rgb[x][2] - m.cm[2]);
+        v += color_w * (m.color_log_norm - 0.5 * d.dot(m.cinv * d));
+      }
+      o[x] += static_cast<float>(v);
+    }
+  }
+}
+
+// Mean-field E-step: lambda_k(x) proportional to L_k(x) exp(beta * sum of the
+// neighbours' lambda_k), iterated (the MRF prior of [5]).
+void mean_field(const std::vector<cv::Mat>& loglik, int sweeps, double beta, std::vector<cv::Mat>* lambda) {
+  const int n = static_cast<int>(loglik.size());
+  const int h = loglik[0].rows, w = loglik[0].cols;
+  std::vector<cv::Mat> q(n), next(n);
+  const bool warm = lambda->size() == loglik.size() && (*lambda)[0].size() == loglik[0].size();
+  for (int k = 0; k < n; ++k) {
+    q[k] = warm ? (*lambda)[k].clone() : cv::Mat(h, w, CV_32F, cv::Scalar(1.0f / n));
+    next[k].create(h, w, CV_32F);
+  }
+  std::vector<double> a(n);
+  for (int s = 0; s <= sweeps; ++s) {
+    const double b = s == 0 && !warm ? 0.0 : beta;  // the first sweep of a cold start is the likelihood alone
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        double best = -std::numeric_limits<double>::infinity();
+        for (int k = 0; k < n; ++k) {
+          const cv::Mat& qk = q[k];
+          double nb = 0.0;
+          if (x > 0) nb += qk.at<float>(y, x - 1);
+          if (x + 1 < w) nb += qk.at<float>(y, x + 1);
+          if (y > 0) nb += qk.at<float>(y - 1, x);
+          if (y + 1 < h) nb += qk.at<float>(y + 1, x);
+          a[k] = loglik[k].at<float>(y, x) + b * nb;
+          best = std::max(best, a[k]);
+        }
+        double z = 0.0;
+        for (int k = 0; k < n; ++k) z += (a[k] = std::exp(a[k] - best));
+        for (int k = 0; k < n; ++k) next[k].at<float>(y, x) = static_cast<float>(a[k] / z);
+      }
+    std::swap(q, next);
+  }
+  *lambda = q;
+}
+
+// Psi of Eq. 7 from the current posteriors (shape and colour moments, weighted by lambda).
+LayerModel estimate_model(const Level& lv, const cv::Mat& lambda, double sigma, int level, const LayerOptions& o) {
+  LayerModel m;
+  m.sigma = sigma;
+  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  cv::Vec3d c1(0, 0, 0);
+  cv::Matx33d c2 = cv::Matx33d::zeros();
+  for (int y = 0; y < lv.h; ++y) {
+    const float* l = lambda.ptr<float>(y);
+    const cv::Vec3f* rgb = lv.ref_rgb.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < lv.w; ++x) {
+      const double w = l[x];
+      if (w < 1e-4) continue;
+      sw += w;
+      sx += w * x;
+      sy += w * y;
+      sxx += w * x * x;
+      sxy += w * x * y;
+      syy += w * y * y;
+      const cv::Vec3d c(rgb[x][0], rgb[x][1], rgb[x][2]);
+      c1 += w * c;
+      c2 += w * (c * c.t());
+    }
+  }
+  if (sw < 8.0) return m;  // too small to say anything about its shape or colour
+  const double s = std::ldexp(1.0, -level);
+  m.mx = sx / sw;
+  m.my = sy / sw;
+  const double cxx = sxx / sw - m.mx * m.mx + o.shape_floor * s * s;
+  const double cyy = syy / sw - m.my * m.my + o.shape_floor * s * s;
+  const double cxy = sxy / sw - m.mx * m.my;
+  const double det = cxx * cyy - cxy * cxy;
+  if (det > 1e-9) {
+    m.ixx = cyy / det;
+    m.iyy = cxx / det;
+    m.ixy = -cxy / det;
+    m.shape_log_norm = -std::log(2 * M_PI) - 0.5 * std::log(det);
+    m.shape_ready = true;
+  }
+  m.cm = c1 / sw;
+  cv::Matx33d cov = c2 * (1.0 / sw) - m.cm * m.cm.t();
+  for (int i = 0; i < 3; ++i) cov(i, i) += o.color_floor;
+  const double cdet = cv::determinant(cov);
+  if (cdet > 1e-9) {
+    m.cinv = cov.inv();
+    m.color_log_norm = -1.5 * kLog2Pi - 0.5 * std::log(cdet);
+    m.color_ready = true;
+  }
+  return m;
+}
+
+std::vector<WeightedPixel> support_pixels(const Level& lv, const cv::Mat& lambda, double min_weight) {
+  std::vector<WeightedPixel> px;
+  for (int y = 0; y < lv.h; ++y) {
+    const float* l = lambda.ptr<float>(y);
+    const float* i0 = lv.ref.image.ptr<float>(y);
+    for (int x = 0; x < lv.w; ++x)
+      if (l[x] >= min_weight) px.push_back({static_cast<float>(x), static_cast<float>(y), i0[x], l[x]});
+  }
+  return px;
+}
+
+}  // namespace
+
+LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& frames,
+                         const std::vector<std::vector<Affine2>>& init, const LayerOptions& o) {
+  const int K = static_cast<int>(init.size());
+  const int F = static_cast<int>(frames.size());
+  const int levels = std::max(1, o.levels);
+
+  // Pyramids of the reference (gray + colour) and of every pass frame.
+  std::vector<Level> lv(levels);
+  {
+    const auto ref_g = grad_pyramid(w.gray[ref], levels);
+    const auto ref_c = color_pyramid(w.rgb[ref], levels);
+    std::vector<std::vector<GradImage>> fr;
+    for (int f : frames) fr.push_back(grad_pyramid(w.gray[f], levels));
+    for (int l = 0; l < levels; ++l) {
+      lv[l].ref = ref_g[l];
+      lv[l].ref_rgb = ref_c[l];
+      lv[l].w = ref_g[l].width();
+      lv[l].h = ref_g[l].height();
+      for (int f = 0; f < F; ++f) lv[l].frames.push_back(fr[f][l]);
+    }
+  }
+
+  std::vector<std::vector<Affine2>> motion = init;  // level-0 coordinates throughout
+  std::vector<double> sigma(K, 8.0);
+  std::vector<cv::Mat> lambda;  // K layers + outliers, at the current level
+  const double outlier_log = std::log(o.outlier_residual);
+
+  RegistrationOptions ro;
+  ro.iterations = o.gn_iterations;
+
+  for (int l = levels - 1; l >= 0; --l) {
+    const Level& L = lv[l];
+    if (!lambda.empty())
+      for (auto& m : lambda) {
+        cv::Mat up;
+        cv::resize(m, up, cv::Size(L.w, L.h), 0, 0, cv::INTER_LINEAR);
+        m = up;
+      }
+    std::vector<LayerModel> models(K);
+    bool have_models = false;
+    auto e_step = [&]() {
+      std::vector<cv::Mat> ll(K + 1);
+      std::vector<double> sq(K, 0.0), cnt(K, 0.0);
+      for (int k = 0; k < K; ++k) {
+        std::vector<Affine2> ml(F);
+        for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
+        residual_loglik(L, ml, sigma[k], outlier_log, &ll[k], nullptr, nullptr);
+        if (have_models)
+          add_shape_color(L, models[k], o.use_shape ? o.shape_weight : 0.0, o.use_color ? o.color_weight : 0.0, &ll[k]);
+      }
+      double out = F * outlier_log;
+      if (have_models && o.use_shape) out += -o.shape_weight * std::log(static_cast<double>(L.w) * L.h);
+      if (have_models && o.use_color) out += -o.color_weight * 3.0 * std::log(256.0);
+      ll[K] = cv::Mat(L.h, L.w, CV_32F, cv::Scalar(static_cast<float>(out)));
+      mean_field(ll, o.mrf_iterations, o.mrf_beta, &lambda);
+    };
+    if (lambda.empty()) e_step();
+    const int iters = l < static_cast<int>(o.iterations.size()) ? o.iterations[l] : o.iterations.back();
+    for (int it = 0; it < iters; ++it) {
+      // M-step (Eq. 10): every layer and frame registered independently.
+      for (int k = 0; k < K; ++k) {
+        const auto px = support_pixels(L, lambda[k], o.min_weight);
+        if (px.size() < 12) continue;
+        for (int f = 0; f < F; ++f) {
+          const RegistrationResult r = register_affine(px, L.frames[f], affine_to_level(motion[k][f], l), ro);
+          motion[k][f] = affine_from_level(r.motion, l);
+        }
+      }
+      // Psi (Eq. 7): sigma from the weighted residuals, shape and colour moments.
+      for (int k = 0; k < K; ++k) {
+        std::vector<Affine2> ml(F);
+        for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
+        double wsq = 0, wsum = 0;
+        for (int f = 0; f < F; ++f)
+          for (int y = 0; y < L.h; ++y) {
+            const float* lam = lambda[k].ptr<float>(y);
+            const float* i0 = L.ref.image.ptr<float>(y);
+            for (int x = 0; x < L.w; ++x) {
+              if (lam[x] < 1e-3) continue;
+              const Vec2 q = ml[f].apply({static_cast<double>(x), static_cast<double>(y)});
+              float v;
+              if (!sample_bilinear(L.frames[f].image, q.x, q.y, &v)) continue;
+              const double r = i0[x] - v;
+              wsq += lam[x] * r * r;
+              wsum += lam[x];
+            }
+          }
+        if (wsum > 8.0) sigma[k] = std::max(o.min_sigma, std::sqrt(wsq / wsum));
+        models[k] = estimate_model(L, lambda[k], sigma[k], l, o);
+      }
+      have_models = true;
+      e_step();
+    }
+  }
+
+  LayerPass pass;
+  pass.width = lv[0].w;
+  pass.height = lv[0].h;
+  pass.lambda = lambda;
+  pass.motion = motion;
+  pass.sigma = sigma;
+  pass.frames = frames;
+  return pass;
+}
+
+cv::Mat pass_labels(const LayerPass& p) {
+  const int n = static_cast<int>(p.lambda.size());
+  cv::Mat labels(p.height, p.width, CV_32S);
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) {
+      int best = 0;
+      for (int k = 1; k < n; ++k)
+        if (p.lambda[k].at<float>(y, x) > p.lambda[best].at<float>(y, x)) best = k;
+      labels.at<int>(y, x) = best == n - 1 ? -1 : best;
+    }
+  return labels;
+}
+
+cv::Mat intersect_passes(const LayerPass& forward, const LayerPass& backward) {
+  return combine_labels(pass_labels(forward), pass_labels(backward));
+}
+
+cv::Mat combine_labels(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat out(a.size(), CV_32S);
+  for (int y = 0; y < a.rows; ++y)
+    for (int x = 0; x < a.cols; ++x) {
+      // Occlusion makes a pixel an outlier in the pass whose frames hide it, and only in
+      // that one (Sect. 3.3): then the other pass decides. Two passes that name different
+      // layers are a genuine ambiguity: outlier.
+      const int la = a.at<int>(y, x), lb = b.at<int>(y, x);
+      out.at<int>(y, x) = la == lb ? la : la < 0 ? lb : lb < 0 ? la : -1;
+    }
+  return out;
+}
+
+}  // namespace mn::acquire

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: Apache-2.0
+// Link extraction and fixed-support motion estimation (see links.h).
+#include "acquire/links.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace mn::acquire {
+
+std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv::Mat& ref_rgb, int min_area) {
+  std::vector<Link> links;
+  for (int k = 0; k < layer_count; ++k) {
+    const cv::Mat layer = labels == k;
+    cv::Mat cc, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(layer, cc, stats, centroids, 4, CV_32S);
+    int best = -1, best_area = 0;
+    for (int c = 1; c < n; ++c)
+      if (stats.at<int>(c, cv::CC_STAT_AREA) > best_area) best = c, best_area = stats.at<int>(c, cv::CC_STAT_AREA);
+    if (best < 0 || best_area < min_area) continue;
+    Link l;
+    l.layer = k;
+    l.mask = cc == best;
+    l.bbox = {stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
+              stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT)};
+    l.shape = shape_from_mask(l.mask);
+    const cv::Rect box(l.bbox.x, l.bbox.y, l.bbox.w, l.bbox.h);
+    std::vector<cv::Mat> ch;
+    cv::split(ref_rgb(box), ch);
+    ch.push_back(l.mask(box).clone());
+    cv::merge(ch, l.texture);
+    links.push_back(std::move(l));
+  }
+  return links;
+}
+
+namespace {
+
+// The support's pixels at one pyramid level, evenly thinned to at most max_pixels.
+std::vector<WeightedPixel> level_support(const cv::Mat& mask, const GradImage& ref, int level, int max_pixels) {
+  // At a coarser level a pixel is inside when most of its footprint is (> 200 of 255).
+  cv::Mat m = mask;
+  if (level > 0) cv::resize(mask, m, ref.image.size(), 0, 0, cv::INTER_AREA);
+  const int count = cv::countNonZero(m > 200);
+  const int step = std::max(1, static_cast<int>(std::ceil(static_cast<double>(count) / std::max(1, max_pixels))));
+  std::vector<WeightedPixel> px;
+  int i = 0;
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x)
+      if (m.at<std::uint8_t>(y, x) > 200 && (i++ % step) == 0)
+        px.push_back({static_cast<float>(x), static_cast<float>(y), ref.image.at<float>(y, x), 1.0f});
+  return px;
+}
+
+}  // namespace
+
+void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
+                           const LinkMotionOptions& o, std::vector<Link>* links) {
+  const int T = w.size();
+  const int levels = std::max(1, o.levels);
+  std::vector<std::vector<GradImage>> pyr(T);
+  for (int t = 0; t < T; ++t) pyr[t] = grad_pyramid(w.gray[t], levels);
+
+  for (Link& link : *links) {
+    MotionTrack& mt = link.motion;
+    mt.motion.assign(T, Affine2::identity());
+    mt.valid.assign(T, false);
+    mt.valid[ref] = true;
+    std::vector<std::vector<WeightedPixel>> support(levels);
+    for (int l = 0; l < levels; ++l) support[l] = level_support(link.mask, pyr[ref][l], l, o.max_pixels);
+    const MotionTrack* seed =
+        link.layer >= 0 && link.layer < static_cast<int>(init.size()) ? &init[link.layer] : nullptr;
+    std::vector<double> rms(T, 0.0), inside(T, 1.0);
+    for (int dir : {+1, -1}) {
+      Affine2 prev = Affine2::identity(), prev2 = Affine2::identity();
+      for (int t = ref + dir; t >= 0 && t < T; t += dir) {
+        // Seed: the track clusters' motion where they have one, else constant-velocity
+        // extrapolation of the last two frames.
+        Affine2 guess = t == ref + dir ? prev : Affine2{2 * prev.a11 - prev2.a11, 2 * prev.a12 - prev2.a12,
+                                                        2 * prev.a21 - prev2.a21, 2 * prev.a22 - prev2.a22,
+                                                        2 * prev.tx - prev2.tx,   2 * prev.ty - prev2.ty};
+        if (seed && t < static_cast<int>(seed->valid.size()) && seed->valid[t]) guess = seed->motion[t];
+        RegistrationResult r;
+        Affine2 m = guess;
+        for (int l = levels - 1; l >= 0; --l) {
+          r = register_affine(support[l], pyr[t][l], affine_to_level(m, l), o.registration);
+          m = affine_from_level(r.motion, l);
+        }
+        mt.motion[t] = m;
+        rms[t] = r.rms;
+        inside[t] = r.inside;
+        prev2 = prev;
+        prev = m;
+      }
+    }
+    // Validity: a frame whose residual is far above this link's typical one has lost it
+    // (occluded, out of the frame, or a wrong local minimum).
+    std::vector<double> sorted;
+    for (int t = 0; t < T; ++t)
+      if (t != ref) sorted.push_back(rms[t]);
+    double limit = o.max_rms;
+    if (limit <= 0.0 && !sorted.empty()) {
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      limit = 3.5 * std::max(2.0, sorted[sorted.size() / 2]);
+    }
+    for (int t = 0; t < T; ++t)
+      if (t != ref) mt.valid[t] = rms[t] <= limit && inside[t] >= o.min_inside;
+  }
+}
+
+}  // namespace mn::acquire

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: Apache-2.0
+// Links from the final layers (paper Sect. 3.3): the largest connected component of
+// each layer, its tight box, its RGBA texture (alpha = support), and its motion over
+// the whole window re-estimated with the support fixed.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "acquire/joints.h"
+#include "acquire/registration.h"
+#include "acquire/window.h"
+#include "model/model.h"
+
+namespace mn::acquire {
+
+struct Link {
+  int layer = -1;      // the EM layer it came from
+  cv::Mat mask;        // CV_8U, full reference image, 255 on the support
+  BoxI bbox;           // tight box of the support
+  LinkShape shape;     // moments of the support (Eq. 19)
+  cv::Mat texture;     // CV_8UC4 R G B A over bbox, alpha = 255 on the support
+  MotionTrack motion;  // over every frame of the window
+};
+
+/// One link per layer whose largest connected component covers at least `min_area`
+/// pixels; `labels` is CV_32S with layer ids (-1 = outlier).
+std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv::Mat& ref_rgb, int min_area);
+
+struct LinkMotionOptions {
+  int levels = 2;           // coarse-to-fine levels per frame
+  int max_pixels = 12000;   // support pixels used per registration (an even subsample beyond this)
+  double max_rms = 0.0;     // a frame is valid when its RMS residual is below this (0: 3.5 x the link's median)
+  double min_inside = 0.6;  // ... and at least this share of the support lands inside the frame
+  RegistrationOptions registration;
+};
+
+/// Re-estimates every link's motion for every frame of the window with its support
+/// fixed, walking outwards from the reference frame; `init[link]` (may be empty or
+/// partly invalid) seeds frames where the track clusters knew the motion.
+void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
+                           const LinkMotionOptions& o, std::vector<Link>* links);
+
+}  // namespace mn::acquire

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: Apache-2.0
+// Weighted affine registration by Gauss-Newton with line search (the M-step of
+// Eq. 10, and the fixed-support motion re-estimation of Sect. 3.3).
+//
+// It finds the affine M minimising sum_x w(x) rho(I_0(x) - I_f(M(x))) over the
+// pixels of the reference image that carry weight, where rho is a Huber loss so that
+// occluded pixels do not drag the motion.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "core/geometry.h"
+
+namespace mn::acquire {
+
+/// A float image with its spatial gradients, for warping and Gauss-Newton.
+struct GradImage {
+  cv::Mat image;  // CV_32F
+  cv::Mat gx;     // CV_32F, d/dx
+  cv::Mat gy;     // CV_32F, d/dy
+  int width() const { return image.cols; }
+  int height() const { return image.rows; }
+};
+
+/// Gradients of a float image (Sobel 3x3, scaled to a per-pixel derivative).
+GradImage make_grad_image(const cv::Mat& image32f);
+
+/// `levels` images, level 0 = the input (8-bit gray), each next one pyrDown'ed.
+std::vector<GradImage> grad_pyramid(const cv::Mat& gray8u, int levels);
+/// The same for RGB (CV_8UC3 -> CV_32FC3), without gradients.
+std::vector<cv::Mat> color_pyramid(const cv::Mat& rgb8u, int levels);
+
+/// A motion of level-0 coordinates expressed at pyramid level `level` (pyrDown maps a
+/// pixel centre x to (x + 0.5) / 2 - 0.5), and back.
+Affine2 affine_to_level(const Affine2& m, int level);
+Affine2 affine_from_level(const Affine2& m, int level);
+
+/// Bilinear sample of a CV_32F image at (x, y); false outside [0, w-1] x [0, h-1].
+inline bool sample_bilinear(const cv::Mat& img, double x, double y, float* out) {
+  if (!(x >= 0.0 && y >= 0.0 && x <= img.cols - 1 && y <= img.rows - 1)) return false;
+  int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  if (x0 >= img.cols - 1) x0 = img.cols - 2;
+  if (y0 >= img.rows - 1) y0 = img.rows - 2;
+  if (x0 < 0 || y0 < 0) {  // a 1-pixel-wide image
+    *out = img.at<float>(0, 0);
+    return true;
+  }
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const float* r0 = img.ptr<float>(y0) + x0;
+  const float* r1 = img.ptr<float>(y0 + 1) + x0;
+  *out = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+  return true;
+}
+
+/// A reference pixel that takes part in a registration, with its weight.
+struct WeightedPixel {
+  float x, y;    // reference-image coordinates
+  float value;   // I_0(x, y)
+  float weight;  // e.g. the layer assignment lambda_i(x)
+};
+
+struct RegistrationOptions {
+  int iterations = 8;      // Gauss-Newton steps
+  double huber_px = 6.0;   // residual (gray levels) beyond which the loss grows linearly
+  double min_step = 1e-4;  // stop when the largest displacement change (px) over the support is below this
+  double damping = 1e-6;   // Levenberg term, relative to the Hessian's diagonal
+};
+
+struct RegistrationResult {
+  Affine2 motion;
+  double cost = 0.0;    // weighted mean robust cost at the end
+  double rms = 0.0;     // weighted RMS residual of the pixels that stayed inside the frame
+  double inside = 0.0;  // weight fraction of the support that landed inside the frame
+  int iterations = 0;
+};
+
+/// Registers the weighted reference pixels into `frame` starting from `init`.
+RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, const GradImage& frame,
+                                   const Affine2& init, const RegistrationOptions& options);
+
+}  // namespace mn::acquire

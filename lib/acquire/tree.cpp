@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: Apache-2.0
+// Maximum spanning forest, median/threshold pruning and orientation of the link graph.
+#include "acquire/tree.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <queue>
+#include <utility>
+
+namespace mn::acquire {
+namespace {
+
+// Union-find with path halving; the graphs have tens of links, so no rank is needed.
+class DisjointSets {
+ public:
+  explicit DisjointSets(int n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  int find(int x) {
+    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    return x;
+  }
+  bool unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return false;
+    parent_[b] = a;
+    return true;
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+bool usable(const JointCandidate& c, int link_count) {
+  return c.solvable && std::isfinite(c.log_confidence) && c.a != c.b && c.a >= 0 && c.b >= 0 && c.a < link_count &&
+         c.b < link_count;
+}
+
+double median(std::vector<double> v) {
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  const double upper = v[mid];
+  if (v.size() % 2 == 1) return upper;
+  const double lower = *std::max_element(v.begin(), v.begin() + mid);
+  return 0.5 * (lower + upper);
+}
+
+// The same joint seen from the other link: Eq. 16-17 are symmetric in (a, b), so only the
+// ids and the per-link distances swap.
+JointCandidate reversed(JointCandidate c) {
+  std::swap(c.a, c.b);
+  std::swap(c.s_a, c.s_b);
+  return c;
+}
+
+}  // namespace
+
+KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& candidates, const TreeParams& params,
+                         int preferred_root) {
+  KinematicTree tree;
+  if (link_count <= 0) return tree;
+  tree.parent.assign(link_count, -1);
+
+  // Kruskal, strongest edge first.
+  std::vector<const JointCandidate*> order;
+  for (const JointCandidate& c : candidates)
+    if (usable(c, link_count)) order.push_back(&c);
+  auto key = [](const JointCandidate* c) { return std::make_pair(std::min(c->a, c->b), std::max(c->a, c->b)); };
+  std::stable_sort(order.begin(), order.end(), [&](const JointCandidate* x, const JointCandidate* y) {
+    if (x->log_confidence != y->log_confidence) return x->log_confidence > y->log_confidence;
+    return key(x) < key(y);
+  });
+  DisjointSets sets(link_count);
+  std::vector<JointCandidate> spanning;
+  for (const JointCandidate* c : order) {
+    if (sets.unite(c->a, c->b)) spanning.push_back(*c);
+    if (static_cast<int>(spanning.size()) == link_count - 1) break;
+  }
+
+  // Pruning. The median is taken over the whole spanning forest before any edge is removed,
+  // as the paper compares "all edges of the tree with the median of all confidences of the tree".
+  double cut = params.min_log_confidence;
+  if (static_cast<int>(spanning.size()) >= std::max(1, params.median_rule_min_edges)) {
+    std::vector<double> logs;
+    logs.reserve(spanning.size());
+    for (const JointCandidate& c : spanning) logs.push_back(c.log_confidence);
+    cut = std::max(cut, median(std::move(logs)) - params.median_log_margin);
+  }
+  std::vector<JointCandidate> kept;
+  for (const JointCandidate& c : spanning) (c.log_confidence < cut ? tree.pruned : kept).push_back(c);
+
+  // Orientation: breadth first from each component's root.
+  std::vector<std::vector<int>> incident(link_count);  // indices into kept
+  for (int e = 0; e < static_cast<int>(kept.size()); ++e) {
+    incident[kept[e].a].push_back(e);
+    incident[kept[e].b].push_back(e);
+  }
+  std::vector<bool> seen(link_count, false);
+  auto grow_from = [&](int root) {
+    int size = 0;
+    std::queue<int> frontier;
+    frontier.push(root);
+    seen[root] = true;
+    while (!frontier.empty()) {
+      const int u = frontier.front();
+      frontier.pop();
+      ++size;
+      for (int e : incident[u]) {
+        const int v = kept[e].a == u ? kept[e].b : kept[e].a;
+        if (seen[v]) continue;
+        seen[v] = true;
+        tree.parent[v] = u;
+        tree.joints.push_back(kept[e].a == u ? kept[e] : reversed(kept[e]));
+        frontier.push(v);
+      }
+    }
+    return size;
+  };
+
+  const bool has_preferred = preferred_root >= 0 && preferred_root < link_count;
+  if (has_preferred) {
+    grow_from(preferred_root);
+    tree.root = preferred_root;
+  }
+  // Remaining components: the root is the link of largest degree, lowest id among equals.
+  // Every component has a unique such link, and visiting links by (degree desc, id asc)
+  // reaches it before any other link of its component.
+  std::vector<int> by_degree(link_count);
+  std::iota(by_degree.begin(), by_degree.end(), 0);
+  std::stable_sort(by_degree.begin(), by_degree.end(),
+                   [&](int x, int y) { return incident[x].size() > incident[y].size(); });
+  int largest = 0;
+  for (int r : by_degree) {
+    if (seen[r]) continue;
+    const int size = grow_from(r);
+    if (!has_preferred && (size > largest || (size == largest && r < tree.root))) {
+      largest = size;
+      tree.root = r;
+    }
+  }
+  return tree;
+}
+
+}  // namespace mn::acquire

@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: Apache-2.0
+// Gauss-Newton registration (the M-step of Eq. 10) on analytically rendered images:
+// a known affine motion of a textured patch is recovered to 1e-3 px.
+#include "acquire/registration.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace mn::acquire {
+namespace {
+
+// A smooth texture (sum of sinusoids, wavelengths 20-40 px). Bilinear sampling still
+// biases the least-squares optimum slightly; over a large patch whose sub-pixel phase
+// varies (rotation, scale) that bias averages out to well below 1e-3 px.
+double Texture(double x, double y) {
+  return 128 + 40 * std::sin(0.315 * x + 0.075 * y) + 30 * std::cos(0.195 * y - 0.12 * x) +
+         25 * std::sin(0.24 * x + 0.18 * y + 1.0);
+}
+
+// frame(M x) = ref(x): the frame holds the texture moved by M.
+cv::Mat Render(int w, int h, const Affine2& motion) {
+  const Affine2 inv = *motion.inverse();
+  cv::Mat img(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const Vec2 p = inv.apply({static_cast<double>(x), static_cast<double>(y)});
+      img.at<float>(y, x) = static_cast<float>(Texture(p.x, p.y));
+    }
+  return img;
+}
+
+std::vector<WeightedPixel> Patch(const cv::Mat& ref, int x0, int y0, int w, int h) {
+  std::vector<WeightedPixel> px;
+  for (int y = y0; y < y0 + h; ++y)
+    for (int x = x0; x < x0 + w; ++x)
+      px.push_back({static_cast<float>(x), static_cast<float>(y), ref.at<float>(y, x), 1.0f});
+  return px;
+}
+
+double MaxDisplacementError(const Affine2& a, const Affine2& b, double x0, double y0, double w, double h) {
+  double e = 0;
+  for (Vec2 c : {Vec2{x0, y0}, Vec2{x0 + w, y0}, Vec2{x0, y0 + h}, Vec2{x0 + w, y0 + h}})
+    e = std::max(e, norm(a.apply(c) - b.apply(c)));
+  return e;
+}
+
+TEST(Registration, RecoversAKnownAffineMotionOfATexturedPatch) {
+  const cv::Mat ref = Render(240, 200, Affine2::identity());
+  // A rotation of 3 degrees, 4% scale, a little shear and a (2.3, -1.7) px shift.
+  const Affine2 truth = compose(Affine2::translation(2.3, -1.7), compose(Affine2::rotation_about(0.052, {120, 100}),
+                                                                         Affine2{1.04, 0.01, -0.02, 0.98, 0, 0}));
+  const GradImage frame = make_grad_image(Render(240, 200, truth));
+  const auto px = Patch(ref, 40, 40, 160, 120);
+  RegistrationOptions o;
+  o.iterations = 30;
+  o.min_step = 1e-7;
+  const RegistrationResult r = register_affine(px, frame, Affine2::identity(), o);
+  // The worst of the patch's four corners, where affine errors are largest.
+  EXPECT_LT(MaxDisplacementError(r.motion, truth, 40, 40, 160, 120), 1e-3);
+  EXPECT_LT(r.rms, 0.5);  // what bilinear sampling of this texture leaves
+  EXPECT_DOUBLE_EQ(r.inside, 1.0);
+}
+
+TEST(Registration, CoarseToFineRecoversALargeShift) {
+  const Affine2 truth = Affine2::translation(9.5, -6.25);
+  const cv::Mat ref8 = [] {
+    cv::Mat f = Render(256, 192, Affine2::identity()), u;
+    f.convertTo(u, CV_8U);
+    return u;
+  }();
+  cv::Mat fr8;
+  Render(256, 192, truth).convertTo(fr8, CV_8U);
+  const auto ref_pyr = grad_pyramid(ref8, 3);
+  const auto fr_pyr = grad_pyramid(fr8, 3);
+  Affine2 m = Affine2::identity();
+  for (int l = 2; l >= 0; --l) {
+    const int s = 1 << l;
+    const auto px = Patch(ref_pyr[l].image, 64 / s, 48 / s, 128 / s, 96 / s);
+    m = affine_from_level(register_affine(px, fr_pyr[l], affine_to_level(m, l), {}).motion, l);
+  }
+  // 8-bit rounding of the images limits this one to a few hundredths of a pixel.
+  EXPECT_LT(MaxDisplacementError(m, truth, 64, 48, 128, 96), 0.05);
+}
+
+TEST(Registration, LevelConversionRoundTripsAndMatchesPyrDownCentres) {
+  const Affine2 m{1.1, -0.2, 0.15, 0.95, 12.5, -3.0};
+  for (int l = 0; l < 4; ++l) {
+    const Affine2 back = affine_from_level(affine_to_level(m, l), l);
+    const auto p = back.params(), q = m.params();
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(p[i], q[i], 1e-12);
+  }
+  // A pure shift of 4 px at level 0 is a 2 px shift at level 1 (pixel centres map x -> (x + 0.5) / 2 - 0.5).
+  const Affine2 t = affine_to_level(Affine2::translation(4, 0), 1);
+  EXPECT_NEAR(t.tx, 2.0, 1e-12);
+  EXPECT_NEAR(t.apply({10, 10}).x, 12.0, 1e-12);
+}
+
+TEST(Registration, WeightsRestrictTheSupport) {
+  // Left half moves by +2 px, right half by -2 px; weighting one half recovers its motion.
+  const int w = 200, h = 120;
+  cv::Mat ref(h, w, CV_32F), frame(h, w, CV_32F);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      ref.at<float>(y, x) = static_cast<float>(Texture(x, y));
+      frame.at<float>(y, x) = static_cast<float>(x < w / 2 ? Texture(x - 2, y) : Texture(x + 2, y));
+    }
+  const GradImage f = make_grad_image(frame);
+  std::vector<WeightedPixel> px = Patch(ref, 20, 20, 160, 80);
+  for (auto& p : px) p.weight = p.x < 90 ? 1.0f : 0.0f;
+  RegistrationOptions o;
+  o.iterations = 20;
+  const RegistrationResult r = register_affine(px, f, Affine2::identity(), o);
+  EXPECT_NEAR(r.motion.apply({50, 60}).x, 52.0, 0.01);
+}
+
+}  // namespace
+}  // namespace mn::acquire

@@ -1,0 +1,119 @@
+// SPDX-License-Identifier: Apache-2.0
+// The acquire subcommand: frames in, model.json + link textures out, and a summary.
+#include "acquire/acquire_command.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "acquire/acquire.h"
+#include "common/args.h"
+#include "common/frame_source.h"
+#include "common/progress.h"
+#include "core/pixel_format.h"
+#include "model/model_io.h"
+
+namespace mn::tools {
+namespace fs = std::filesystem;
+
+acquire::FrameWindow read_window(const std::string& input, int max_frames) {
+  auto src = FrameSource::open(input);
+  acquire::FrameWindow w;
+  cv::Mat bgr;
+  while (w.size() < max_frames && src->next(&bgr)) {
+    cv::Mat gray(bgr.rows, bgr.cols, CV_8UC1), rgb(bgr.rows, bgr.cols, CV_8UC3);
+    FrameView f;
+    f.format = PixelFormat::kBgr24;
+    f.data = bgr.data;
+    f.width = bgr.cols;
+    f.height = bgr.rows;
+    f.stride_bytes = static_cast<std::ptrdiff_t>(bgr.step);
+    f.size_bytes = bgr.step * bgr.rows;
+    const Status s = convert_frame(f, GrayView(gray.data, gray.cols, gray.rows, 1, gray.step),
+                                   RgbView(rgb.data, rgb.cols, rgb.rows, 3, rgb.step));
+    if (s != Status::kOk)
+      throw std::runtime_error(input + ": frame " + std::to_string(src->index()) + ": " + status_str(s));
+    w.gray.push_back(gray);
+    w.rgb.push_back(rgb);
+  }
+  return w;
+}
+
+cv::Mat colorize_labels(const cv::Mat& labels) {
+  static const cv::Vec3b kColors[] = {{90, 90, 90},   {230, 60, 60},  {60, 200, 60},  {60, 90, 230}, {230, 200, 40},
+                                      {200, 60, 200}, {40, 200, 220}, {250, 140, 40}, {140, 80, 30}, {120, 160, 250}};
+  cv::Mat out(labels.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l >= 0) out.at<cv::Vec3b>(y, x) = kColors[l % 10];
+    }
+  return out;
+}
+
+int run_acquire(int argc, char** argv) {
+  const Args args(argc, argv, {"out", "layers", "ref", "frames", "labels-out"}, {"quiet", "verbose"});
+  args.expect_positional(1, "INPUT (a frames directory or a video file)");
+  const std::string input = args.positional()[0];
+  const std::string out = args.required("out");
+  acquire::AcquireOptions o;
+  const std::string layers = args.value("layers").value_or("auto");
+  if (layers != "auto") {
+    o.layers = static_cast<int>(args.integer("layers", 0, 2, 16));
+  }
+  const int max_frames = static_cast<int>(args.integer("frames", 60, 3, 100000));
+  const auto window = read_window(input, max_frames);
+  if (args.has("ref")) {
+    o.reference = static_cast<int>(args.integer("ref", 0, 0, 1000000));
+    if (o.reference >= window.size())
+      throw UsageError("--ref " + std::to_string(o.reference) + " is outside the " + std::to_string(window.size()) +
+                       " frames read");
+  }
+  Progress progress("acquire", 100);
+  if (!args.flag("quiet"))
+    o.progress = [&](const char*, double done) { progress.update(static_cast<long>(done * 100)); };
+  const acquire::AcquireResult r = acquire::acquire_model(window, o);
+  progress.finish();
+  if (const auto labels_out = args.value("labels-out"); labels_out && !r.labels.empty())
+    if (!cv::imwrite(*labels_out, colorize_labels(r.labels)))
+      throw std::runtime_error(*labels_out + ": cannot write the label picture");
+  if (args.flag("verbose")) {
+    std::fprintf(stderr, "acquire: %d tracks, %d clusters, %zu links\n", r.tracks, r.clusters, r.links.size());
+    for (std::size_t i = 0; i < r.links.size(); ++i)
+      std::fprintf(stderr, "  link %zu: layer %d area %.0f centre (%.1f, %.1f) valid frames %ld\n", i, r.links[i].layer,
+                   r.links[i].shape.area, r.links[i].shape.mean.x, r.links[i].shape.mean.y,
+                   static_cast<long>(std::count(r.links[i].motion.valid.begin(), r.links[i].motion.valid.end(), true)));
+    for (const auto& c : r.candidates)
+      std::fprintf(stderr, "  pair %d-%d: %s at (%.1f, %.1f) d %.2f px s %.2f+%.2f log c %.2f over %d frames\n", c.a,
+                   c.b, c.solvable ? "joint" : "unsolvable", c.position.x, c.position.y, c.coincidence_px, c.s_a, c.s_b,
+                   c.log_confidence, c.frames);
+  }
+  if (!r.ok())
+    throw std::runtime_error(input + ": acquisition failed: " + acquire::failure_str(r.failure) + ": " + r.reason);
+
+  // Textures first, the model last: a model file never names a texture that is not there.
+  const fs::path dir = fs::path(out).parent_path().empty() ? fs::path(".") : fs::path(out).parent_path();
+  for (std::size_t i = 0; i < r.textures.size(); ++i) {
+    cv::Mat bgra;
+    cv::cvtColor(r.textures[i], bgra, cv::COLOR_RGBA2BGRA);
+    const std::string path = (dir / r.model.links[i].texture).string();
+    if (!cv::imwrite(path, bgra)) throw std::runtime_error(path + ": cannot write link texture");
+  }
+  std::string error;
+  if (save_model(out, r.model, &error) != Status::kOk) throw std::runtime_error(error);
+
+  std::printf(
+      "acquire: %d frames, reference frame %d, %d tracks in %d motion clusters, %zu links, %zu joints, %.2f s\n",
+      window.size(), r.model.reference_frame, r.tracks, r.clusters, r.model.links.size(), r.model.joints.size(),
+      r.seconds);
+  for (const auto& j : r.model.joints)
+    std::printf("  joint %d-%d at (%.1f, %.1f) confidence %.2f coincidence %.2f px\n", j.parent, j.child, j.position.x,
+                j.position.y, j.confidence, j.coincidence_px);
+  std::printf("acquire: model written to %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace mn::tools

@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: Apache-2.0
+// `marionette acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N]`.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "acquire/window.h"
+
+namespace mn::tools {
+
+/// argv holds the arguments after "acquire". Returns the exit status.
+int run_acquire(int argc, char** argv);
+
+/// Reads up to `max_frames` frames of INPUT (a frames directory or a video) into a
+/// window, converting each through the library's own pixel-format path (BGR24 ->
+/// gray + RGB). Throws std::runtime_error naming the file at fault.
+acquire::FrameWindow read_window(const std::string& input, int max_frames);
+
+/// Writes a colour picture of a label image (layer ids, -1 black) for people to look at.
+cv::Mat colorize_labels(const cv::Mat& labels);
+
+}  // namespace mn::tools
