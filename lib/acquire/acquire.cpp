@@ -226,8 +226,15 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   pass_frames = fwd;
   pass_frames.insert(pass_frames.end(), bwd.begin(), bwd.end());
   report("motion hypotheses", 0.2);
+  // The regions are found over a longer span than the EM uses: a slow upper arm moves
+  // too little in +-N_F frames to stand out from the body it turns on.
+  std::vector<int> hyp_frames = pass_frames;
+  for (int i = nf + 1; i <= o.hypothesis_span; ++i)
+    for (int f : {ref + i, ref - i})
+      if (f >= 0 && f < T) hyp_frames.push_back(f);
   std::vector<std::vector<Affine2>> hyp;
-  for (const MotionHypothesis& h : motion_hypotheses(w, ref, pass_frames, o.hypotheses)) hyp.push_back(h.motion);
+  for (const MotionHypothesis& h : motion_hypotheses(w, ref, hyp_frames, o.hypotheses))
+    hyp.emplace_back(h.motion.begin(), h.motion.begin() + static_cast<long>(pass_frames.size()));
   for (int k = 0; k < clusters.k; ++k) {
     std::vector<Vec2> members;
     for (int i = 0; i < tracks.size(); ++i)
