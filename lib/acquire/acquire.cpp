@@ -260,7 +260,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   report("segmenting layers (forward)", 0.25);
   const LayerPass forward = segment_layers(w, ref, fwd, init_fwd, o.em);
   report("segmenting layers (backward)", 0.45);
-  const LayerPass backward = segment_layers(w, ref, bwd, init_bwd, o.em);
+  // The backward pass starts from the forward posteriors: the same region keeps the
+  // same layer, and only what occlusion changes moves.
+  const LayerPass backward = segment_layers(w, ref, bwd, init_bwd, o.em, &forward.lambda);
   cv::Mat fwd_labels = pass_labels(forward), bwd_labels = pass_labels(backward);
   match_backward_layers(fwd_labels, K, &bwd_labels);
   merge_equal_layers(w, ref, forward, backward, o.hypotheses.global_merge_px, &fwd_labels, &bwd_labels);

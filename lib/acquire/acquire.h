@@ -41,7 +41,7 @@ struct AcquireOptions {
   int layers = 0;                 // K; 0 = choose from the data ("--layers auto")
   int nf = 4;                     // N_F frames on each side for the motion segmentation
   int track_half_span = 4;        // feature tracks over [ref - span, ref + span]
-  int hypothesis_span = 4;        // motion hypotheses from dense flow over [ref - span, ref + span] (8 measured: not better yet)
+  int hypothesis_span = 4;        // dense-flow hypotheses over [ref - span, ref + span]; 8 measured worse
   double min_link_area = 0.0015;  // smallest link, as a fraction of the image
   FeatureOptions features;
   ClusterOptions clusters;

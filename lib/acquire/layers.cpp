@@ -186,7 +186,8 @@ std::vector<WeightedPixel> support_pixels(const Level& lv, const cv::Mat& lambda
 }  // namespace
 
 LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& frames,
-                         const std::vector<std::vector<Affine2>>& init, const LayerOptions& o) {
+                         const std::vector<std::vector<Affine2>>& init, const LayerOptions& o,
+                         const std::vector<cv::Mat>* init_lambda) {
   const int K = static_cast<int>(init.size());
   const int F = static_cast<int>(frames.size());
   const int levels = std::max(1, o.levels);
@@ -210,6 +211,12 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
   std::vector<std::vector<Affine2>> motion = init;  // level-0 coordinates throughout
   std::vector<double> sigma(K, 8.0);
   std::vector<cv::Mat> lambda;  // K layers + outliers, at the current level
+  if (init_lambda && static_cast<int>(init_lambda->size()) == K + 1)
+    for (const cv::Mat& m : *init_lambda) {
+      cv::Mat small;
+      cv::resize(m, small, cv::Size(lv[levels - 1].w, lv[levels - 1].h), 0, 0, cv::INTER_AREA);
+      lambda.push_back(small);
+    }
   const double outlier_log = std::log(o.outlier_residual);
 
   RegistrationOptions ro;
@@ -217,7 +224,7 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
 
   for (int l = levels - 1; l >= 0; --l) {
     const Level& L = lv[l];
-    if (!lambda.empty())
+    if (!lambda.empty() && lambda[0].cols != L.w)
       for (auto& m : lambda) {
         cv::Mat up;
         cv::resize(m, up, cv::Size(L.w, L.h), 0, 0, cv::INTER_LINEAR);

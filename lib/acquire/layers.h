@@ -48,9 +48,12 @@ struct LayerPass {
 };
 
 /// Runs EM for the reference frame `ref` against `frames` (window positions), starting
-/// from `init[layer][k]` (motion to frames[k]).
+/// from `init[layer][k]` (motion to frames[k]). With `init_lambda` (full-resolution
+/// posteriors of another pass, outliers last) the first E-step is replaced by it, so
+/// that a region keeps its layer index from one pass to the other.
 LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& frames,
-                         const std::vector<std::vector<Affine2>>& init, const LayerOptions& o);
+                         const std::vector<std::vector<Affine2>>& init, const LayerOptions& o,
+                         const std::vector<cv::Mat>* init_lambda = nullptr);
 
 /// The final labels (Sect. 3.3): a pixel belongs to layer i when both passes give it
 /// their highest posterior, or when one does and the other calls it an outlier (it was

@@ -120,9 +120,11 @@ std::vector<MotionHypothesis> motion_hypotheses(const FrameWindow& w, int ref, c
   // Merge regions that are apart but move alike (the background on both sides of an arm).
   for (std::size_t i = 0; i < regions.size(); ++i)
     for (std::size_t j = i + 1; j < regions.size();) {
+      // Compared on the smaller region's own points (regions are sorted, j is smaller):
+      // two affine maps that agree on a region may part far from it, which does not matter.
       std::vector<Vec2> both = regions[i].pts;
       both.insert(both.end(), regions[j].pts.begin(), regions[j].pts.end());
-      if (motion_disagreement(regions[i].motion, regions[j].motion, both) <= o.global_merge_px) {
+      if (motion_disagreement(regions[i].motion, regions[j].motion, regions[j].pts) <= o.global_merge_px) {
         regions[i].members.insert(regions[i].members.end(), regions[j].members.begin(), regions[j].members.end());
         regions[i].pts = both;
         for (int f = 0; f < F; ++f)

@@ -54,10 +54,10 @@ TEST(AcquireCli, BadWindowsGiveAReasonAndNoModel) {
   EXPECT_NE(k.err.find("--layers"), std::string::npos) << k.err;
 }
 
-// What acquisition reaches today on the default upper-body sequence, as a floor that
-// fails on regression. (The issue's target, 4 of 4 joints within 1.5 px on four seeds,
-// is not reached yet: see the issue notes.)
-TEST(AcquireCli, UpperBodyJointsAreSubPixelWhereFound) {
+// The issue's target on the default seed of upper-body (paper Fig. 5 / Table 1): all 4
+// joints, none spurious, mean Delta(t=ref) <= 1.5 px, worst joint <= 3 px. (Other seeds
+// do not reach it yet: see the issue notes.)
+TEST(AcquireCli, UpperBodyDefaultSeedFindsAllFourJoints) {
   TempDir d("acq_ub");
   ASSERT_EQ(run_marionette({"synth", "upper-body", "--out", d / "seq"}).exit_code, 0);
   const RunResult a = run_marionette({"acquire", d / "seq", "--out", d / "model.json", "--quiet"});
@@ -66,9 +66,11 @@ TEST(AcquireCli, UpperBodyJointsAreSubPixelWhereFound) {
   const RunResult e = run_marionette({"eval", "--gt", d / "seq/gt.json", "--model", d / "model.json", "--json"});
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const json j = json::parse(e.out);
-  EXPECT_GE(j["found"].get<int>(), 3) << e.out;
-  EXPECT_LE(j["spurious"].get<int>(), 1) << e.out;
-  EXPECT_LE(j["ref_mean_px"].get<double>(), 1.0) << e.out;
+  EXPECT_EQ(j["found"].get<int>(), 4) << e.out;
+  EXPECT_EQ(j["spurious"].get<int>(), 0) << e.out;
+  EXPECT_LE(j["ref_mean_px"].get<double>(), 1.5) << e.out;
+  for (const auto& [name, s] : j["joints"].items())
+    if (!s["ref_px"].is_null()) EXPECT_LE(s["ref_px"].get<double>(), 3.0) << name;
 }
 
 }  // namespace
