@@ -69,8 +69,10 @@ TEST(AcquireCli, UpperBodyDefaultSeedFindsAllFourJoints) {
   EXPECT_EQ(j["found"].get<int>(), 4) << e.out;
   EXPECT_EQ(j["spurious"].get<int>(), 0) << e.out;
   EXPECT_LE(j["ref_mean_px"].get<double>(), 1.5) << e.out;
-  for (const auto& [name, s] : j["joints"].items())
-    if (!s["ref_px"].is_null()) EXPECT_LE(s["ref_px"].get<double>(), 3.0) << name;
+  for (const auto& [name, s] : j["joints"].items()) {
+    ASSERT_FALSE(s["ref_px"].is_null()) << name;
+    EXPECT_LE(s["ref_px"].get<double>(), 3.0) << name;
+  }
 }
 
 }  // namespace
