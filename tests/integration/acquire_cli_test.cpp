@@ -75,5 +75,20 @@ TEST(AcquireCli, UpperBodyDefaultSeedFindsAllFourJoints) {
   }
 }
 
+// The target for walker-leg (paper Fig. 3: a leg walking across and away): the
+// knee within 2 px.
+TEST(AcquireCli, WalkerLegFindsTheKnee) {
+  TempDir d("acq_walker");
+  ASSERT_EQ(run_marionette({"synth", "walker-leg", "--out", d / "seq"}).exit_code, 0);
+  const RunResult a = run_marionette({"acquire", d / "seq", "--out", d / "model.json", "--quiet"});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const RunResult e = run_marionette({"eval", "--gt", d / "seq/gt.json", "--model", d / "model.json", "--json"});
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const json j = json::parse(e.out);
+  EXPECT_EQ(j["found"].get<int>(), 1) << e.out;
+  ASSERT_FALSE(j["joints"]["knee"]["ref_px"].is_null()) << e.out;
+  EXPECT_LE(j["joints"]["knee"]["ref_px"].get<double>(), 2.0) << e.out;
+}
+
 }  // namespace
 }  // namespace mn::testing

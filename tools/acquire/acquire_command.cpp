@@ -3,6 +3,8 @@
 #include "acquire/acquire_command.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -54,8 +56,24 @@ cv::Mat colorize_labels(const cv::Mat& labels) {
   return out;
 }
 
+cv::Mat draw_overlay(const cv::Mat& ref_rgb, const acquire::AcquireResult& r) {
+  cv::Mat bgr, colors;
+  cv::cvtColor(ref_rgb, bgr, cv::COLOR_RGB2BGR);
+  cv::cvtColor(colorize_labels(r.labels), colors, cv::COLOR_RGB2BGR);
+  cv::Mat out;
+  cv::addWeighted(bgr, 0.55, colors, 0.45, 0.0, out);
+  for (const auto& l : r.model.links)
+    cv::rectangle(out, cv::Rect(l.bbox.x, l.bbox.y, l.bbox.w, l.bbox.h), cv::Scalar(255, 255, 255), 1);
+  for (const auto& j : r.model.joints) {
+    const cv::Point p(static_cast<int>(std::lround(j.position.x)), static_cast<int>(std::lround(j.position.y)));
+    cv::circle(out, p, 6, cv::Scalar(0, 0, 0), 3);
+    cv::circle(out, p, 6, cv::Scalar(0, 255, 255), 2);
+  }
+  return out;
+}
+
 int run_acquire(int argc, char** argv) {
-  const Args args(argc, argv, {"out", "layers", "ref", "frames", "labels-out"}, {"quiet", "verbose"});
+  const Args args(argc, argv, {"out", "layers", "ref", "frames", "labels-out", "overlay-out"}, {"quiet", "verbose"});
   args.expect_positional(1, "INPUT (a frames directory or a video file)");
   const std::string input = args.positional()[0];
   const std::string out = args.required("out");
@@ -73,14 +91,24 @@ int run_acquire(int argc, char** argv) {
                        " frames read");
   }
   Progress progress("acquire", 100);
-  if (!args.flag("quiet"))
-    o.progress = [&](const char*, double done) { progress.update(static_cast<long>(done * 100)); };
+  // Stage timings for --verbose: where the time goes.
+  std::vector<std::pair<std::string, double>> stages;
+  const auto start = std::chrono::steady_clock::now();
+  o.progress = [&](const char* stage, double done) {
+    stages.emplace_back(stage, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (!args.flag("quiet")) progress.update(static_cast<long>(done * 100));
+  };
   const acquire::AcquireResult r = acquire::acquire_model(window, o);
   progress.finish();
   if (const auto labels_out = args.value("labels-out"); labels_out && !r.labels.empty())
     if (!cv::imwrite(*labels_out, colorize_labels(r.labels)))
       throw std::runtime_error(*labels_out + ": cannot write the label picture");
+  if (const auto overlay_out = args.value("overlay-out"); overlay_out && !r.labels.empty())
+    if (!cv::imwrite(*overlay_out, draw_overlay(window.rgb[r.model.reference_frame - window.first_index], r)))
+      throw std::runtime_error(*overlay_out + ": cannot write the overlay picture");
   if (args.flag("verbose")) {
+    for (std::size_t i = 0; i + 1 < stages.size(); ++i)
+      std::fprintf(stderr, "acquire: %-30s %.3f s\n", stages[i].first.c_str(), stages[i + 1].second - stages[i].second);
     std::fprintf(stderr, "acquire: %d tracks, %d clusters, %zu links\n", r.tracks, r.clusters, r.links.size());
     for (std::size_t i = 0; i < r.links.size(); ++i)
       std::fprintf(stderr, "  link %zu: layer %d area %.0f centre (%.1f, %.1f) valid frames %ld\n", i, r.links[i].layer,

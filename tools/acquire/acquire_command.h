@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "acquire/acquire.h"
 #include "acquire/window.h"
 
 namespace mn::tools {
@@ -16,6 +17,9 @@ int run_acquire(int argc, char** argv);
 /// window, converting each through the library's own pixel-format path (BGR24 ->
 /// gray + RGB). Throws std::runtime_error naming the file at fault.
 acquire::FrameWindow read_window(const std::string& input, int max_frames);
+
+/// The reference frame (RGB) with the layers tinted, link boxes and joints drawn (BGR, for imwrite).
+cv::Mat draw_overlay(const cv::Mat& ref_rgb, const acquire::AcquireResult& result);
 
 /// Writes a colour picture of a label image (layer ids, -1 black) for people to look at.
 cv::Mat colorize_labels(const cv::Mat& labels);

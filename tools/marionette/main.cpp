@@ -25,7 +25,9 @@ const Command kCommands[] = {
      "synth SCENE --out DIR [--frames N] [--seed S] [--size WxH] [--noise SIGMA] [--jpeg Q] [--flicker] "
      "[--same-sleeve] [--blank START:COUNT] [--ref N]   scenes: upper-body, walker-leg, arm, sway, zoom",
      mn::tools::run_synth},
-    {"acquire", "acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N] [--labels-out PNG]",
+    {"acquire",
+     "acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N] [--labels-out PNG] [--overlay-out PNG] "
+     "[--verbose] [--quiet]",
      mn::tools::run_acquire},
     {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
 };
