@@ -6,6 +6,7 @@
 # every target hwy/foreach_target.h lists and chosen at run time.
 add_library(marionette_core STATIC
   core/arena.cpp
+  core/file_io.cpp
   core/geometry.cpp
   core/status.cpp
   core/pixel_format.cpp

@@ -4,14 +4,10 @@
 // refused with a reason that names the field.
 #include "model/model_io.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <stdexcept>
+
+#include "core/file_io.h"
 
 namespace mn {
 namespace {
@@ -149,15 +145,9 @@ std::string model_to_json(const Model& m) {
 }
 
 Status load_model(const std::string& path, Model* out, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = path + ": cannot open (" + std::strerror(errno) + ")";
-    return Status::kIoError;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  std::string why;
-  const Status s = parse_model_json(ss.str(), out, &why);
+  std::string text, why;
+  if (Status s = read_text_file(path, &text, error); s != Status::kOk) return s;
+  const Status s = parse_model_json(text, out, &why);
   if (s != Status::kOk && error) *error = path + ": " + why;
   return s;
 }
@@ -167,32 +157,7 @@ Status save_model(const std::string& path, const Model& m, std::string* error) {
     if (error) *error = path + ": refusing to write an invalid model: " + why;
     return Status::kInvalidArgument;
   }
-  const std::string text = model_to_json(m) + "\n";
-  const std::string tmp = path + ".tmp";
-  auto fail = [&](const char* what) {
-    if (error) *error = path + ": " + what + " (" + std::strerror(errno) + ")";
-    ::unlink(tmp.c_str());
-    return Status::kIoError;
-  };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return fail("cannot create temporary file");
-  std::size_t off = 0;
-  while (off < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      ::close(fd);
-      return fail("write failed");
-    }
-    off += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    return fail("fsync failed");
-  }
-  if (::close(fd) != 0) return fail("close failed");
-  if (::rename(tmp.c_str(), path.c_str()) != 0) return fail("rename failed");
-  return Status::kOk;
+  return write_file_atomic(path, model_to_json(m) + "\n", error);
 }
 
 }  // namespace mn

@@ -3,11 +3,11 @@
 #include "common/ground_truth.h"
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 #include <stdexcept>
+
+#include "core/file_io.h"
 
 namespace mn::tools {
 namespace {
@@ -104,15 +104,9 @@ Status parse_ground_truth(const std::string& text, GroundTruth* out, std::string
 }
 
 Status load_ground_truth(const std::string& path, GroundTruth* out, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = path + ": cannot open";
-    return Status::kIoError;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  std::string why;
-  const Status s = parse_ground_truth(ss.str(), out, &why);
+  std::string text, why;
+  if (Status s = read_text_file(path, &text, error); s != Status::kOk) return s;
+  const Status s = parse_ground_truth(text, out, &why);
   if (s != Status::kOk && error) *error = path + ": " + why;
   return s;
 }

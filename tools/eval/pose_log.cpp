@@ -2,9 +2,10 @@
 // Pose stream reading (see pose_log.h).
 #include "eval/pose_log.h"
 
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "core/file_io.h"
 
 namespace mn::tools {
 
@@ -51,15 +52,9 @@ Status parse_pose_log(const std::string& text, std::vector<PoseRecord>* out, std
 }
 
 Status load_pose_log(const std::string& path, std::vector<PoseRecord>* out, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = path + ": cannot open";
-    return Status::kIoError;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  std::string why;
-  const Status s = parse_pose_log(ss.str(), out, &why);
+  std::string text, why;
+  if (Status s = read_text_file(path, &text, error); s != Status::kOk) return s;
+  const Status s = parse_pose_log(text, out, &why);
   if (s != Status::kOk && error) *error = path + ": " + why;
   return s;
 }

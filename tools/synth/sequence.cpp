@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/progress.h"
+#include "core/file_io.h"
 #include "model/model_io.h"
 #include "synth/ground_truth.h"
 #include "synth/render.h"
@@ -41,16 +42,8 @@ bool all_digits(const std::string& s) {
 
 /// Writes `text` to `path` through a temporary file and a rename.
 void write_text_atomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text << '\n';
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot write " + path.string() + ": " + ec.message());
+  std::string error;
+  if (write_file_atomic(path.string(), text + "\n", &error) != Status::kOk) throw std::runtime_error(error);
 }
 
 void write_png(const fs::path& path, const cv::Mat& image) {
