@@ -289,6 +289,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
                 "fewer than two regions moved differently: move your arms relative to your body");
   std::sort(r.links.begin(), r.links.end(), [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
   estimate_link_motions(w, ref, refined, o.link_motion, &r.links);
+  merge_rigid_links(w.rgb[ref], o.rigid_merge_px, &r.links);
 
   report("estimating joints", 0.9);
   std::vector<MotionTrack> motions;

@@ -43,6 +43,7 @@ struct AcquireOptions {
   int track_half_span = 4;        // feature tracks over [ref - span, ref + span]
   int hypothesis_span = 4;        // dense-flow hypotheses over [ref - span, ref + span]; 8 measured worse
   double min_link_area = 0.0015;  // smallest link, as a fraction of the image
+  double rigid_merge_px = 1.0;    // links whose motions agree this well over the whole window are one
   FeatureOptions features;
   ClusterOptions clusters;
   HypothesisOptions hypotheses;

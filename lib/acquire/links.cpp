@@ -8,6 +8,21 @@
 
 namespace mn::acquire {
 
+namespace {
+
+// A link's box, moments and texture from its support mask.
+void describe_link(const cv::Mat& ref_rgb, Link* l) {
+  const cv::Rect box = cv::boundingRect(l->mask);
+  l->bbox = {box.x, box.y, box.width, box.height};
+  l->shape = shape_from_mask(l->mask);
+  std::vector<cv::Mat> ch;
+  cv::split(ref_rgb(box), ch);
+  ch.push_back(l->mask(box).clone());
+  cv::merge(ch, l->texture);
+}
+
+}  // namespace
+
 std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv::Mat& ref_rgb, int min_area) {
   std::vector<Link> links;
   for (int k = 0; k < layer_count; ++k) {
@@ -21,17 +36,43 @@ std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv
     Link l;
     l.layer = k;
     l.mask = cc == best;
-    l.bbox = {stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
-              stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT)};
-    l.shape = shape_from_mask(l.mask);
-    const cv::Rect box(l.bbox.x, l.bbox.y, l.bbox.w, l.bbox.h);
-    std::vector<cv::Mat> ch;
-    cv::split(ref_rgb(box), ch);
-    ch.push_back(l.mask(box).clone());
-    cv::merge(ch, l.texture);
+    describe_link(ref_rgb, &l);
     links.push_back(std::move(l));
   }
   return links;
+}
+
+int merge_rigid_links(const cv::Mat& ref_rgb, double tol_px, std::vector<Link>* links) {
+  int merged = 0;
+  for (std::size_t a = 0; a < links->size(); ++a)
+    for (std::size_t b = a + 1; b < links->size();) {
+      Link& big = (*links)[a];
+      const Link& small = (*links)[b];
+      // The smaller link's support, thinned, carried by both motions over the frames
+      // valid in both.
+      std::vector<Vec2> pts;
+      for (int y = 0; y < small.mask.rows; y += 3)
+        for (int x = 0; x < small.mask.cols; x += 3)
+          if (small.mask.at<std::uint8_t>(y, x)) pts.push_back({double(x), double(y)});
+      int common = 0;
+      double worst = 0.0;
+      for (std::size_t t = 0; t < big.motion.motion.size() && t < small.motion.motion.size(); ++t) {
+        if (!big.motion.valid[t] || !small.motion.valid[t]) continue;
+        ++common;
+        for (const Vec2& p : pts)
+          worst = std::max(worst, norm(big.motion.motion[t].apply(p) - small.motion.motion[t].apply(p)));
+      }
+      const int frames = static_cast<int>(big.motion.motion.size());
+      if (common * 2 >= frames && worst <= tol_px) {
+        big.mask |= small.mask;
+        describe_link(ref_rgb, &big);
+        links->erase(links->begin() + static_cast<long>(b));
+        ++merged;
+      } else {
+        ++b;
+      }
+    }
+  return merged;
 }
 
 namespace {

@@ -27,6 +27,13 @@ struct Link {
 /// pixels; `labels` is CV_32S with layer ids (-1 = outlier).
 std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv::Mat& ref_rgb, int min_area);
 
+/// Links that moved as one rigid body over the whole window (the larger's motion
+/// carries the smaller's support within `tol_px` in every frame valid in both, and in at
+/// least half the frames) are one link: a flat head that EM gave its own layer, say.
+/// `links` must be sorted largest first; the larger keeps its motion. Returns how many
+/// links were merged away.
+int merge_rigid_links(const cv::Mat& ref_rgb, double tol_px, std::vector<Link>* links);
+
 struct LinkMotionOptions {
   int levels = 2;           // coarse-to-fine levels per frame
   int max_pixels = 12000;   // support pixels used per registration (an even subsample beyond this)

@@ -87,7 +87,8 @@ KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& cand
     cut = std::max(cut, median(std::move(logs)) - params.median_log_margin);
   }
   std::vector<JointCandidate> kept;
-  for (const JointCandidate& c : spanning) (c.log_confidence < cut ? tree.pruned : kept).push_back(c);
+  for (const JointCandidate& c : spanning)
+    (c.log_confidence < cut || c.coincidence_px > params.max_coincidence_px ? tree.pruned : kept).push_back(c);
 
   // Orientation: breadth first from each component's root.
   std::vector<std::vector<int>> incident(link_count);  // indices into kept

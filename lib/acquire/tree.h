@@ -30,6 +30,11 @@ struct TreeParams {
   /// normalisers) - 1.5 * 3 px (three pixels of coincidence error, the paper's mean error) -
   /// 1.5 * (4.5 + 4.5) (Mahalanobis distance 3 from both supports) = -19.2, rounded to -20.
   double min_log_confidence = -20.0;
+  /// No edge whose average coincidence d (Eq. 17) exceeds this (px) is a joint either:
+  /// measured true joints on the synthetic scenes have d of 0.04-0.4 px, and the spurious
+  /// edges that survived the log-confidence floor had 1.1-5.6 px (a swaying torso against
+  /// the background, 5.6 px). 3 px leaves room for real footage.
+  double max_coincidence_px = 3.0;
 };
 
 /// Links and the joints between them, as a forest: one tree per connected component.

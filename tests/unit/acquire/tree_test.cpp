@@ -147,6 +147,18 @@ TEST(BuildTree, FewLinksUseTheAbsoluteThreshold) {
   EXPECT_EQ(edge_set(cut.pruned), (std::set<Pair>{{1, 2}}));
 }
 
+TEST(BuildTree, AnEdgeWithLargeCoincidenceIsNeverAJoint) {
+  // A strong-looking edge whose two links do not really share a point (a swaying torso
+  // against the background: 5.6 px of average coincidence) is pruned, whatever its score.
+  std::vector<JointCandidate> c = {edge(0, 1, -5.0), edge(1, 2, -6.0)};
+  c[1].coincidence_px = 5.6;
+  const KinematicTree t = build_tree(3, c, TreeParams{}, 0);
+  EXPECT_EQ(t.parent, (std::vector<int>{-1, 0, -1}));
+  EXPECT_EQ(edge_set(t.pruned), (std::set<Pair>{{1, 2}}));
+  c[1].coincidence_px = 0.4;
+  EXPECT_EQ(build_tree(3, c, TreeParams{}, 0).parent, (std::vector<int>{-1, 0, 1}));
+}
+
 TEST(BuildTree, TheFloorAppliesUnderTheMedianRuleToo) {
   // All edges are weak and alike, so the median rule keeps them; the floor still cuts one.
   const std::vector<JointCandidate> c{edge(0, 1, -24.0), edge(1, 2, -25.0), edge(2, 3, -26.0), edge(3, 4, -19.0)};
