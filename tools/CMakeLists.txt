@@ -11,10 +11,11 @@ mn_target_defaults(marionette_tool_common)
 add_subdirectory(synth)
 add_subdirectory(eval)
 add_subdirectory(acquire)
+add_subdirectory(bench)
 
 add_library(marionette_toolkit INTERFACE)
 target_link_libraries(marionette_toolkit INTERFACE marionette_synth marionette_eval marionette_acquire_tool
-  marionette_tool_common)
+  marionette_bench marionette_tool_common)
 
 add_executable(marionette_cli marionette/main.cpp)
 set_target_properties(marionette_cli PROPERTIES OUTPUT_NAME marionette)

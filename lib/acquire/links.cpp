@@ -99,53 +99,70 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
                            const LinkMotionOptions& o, std::vector<Link>* links) {
   const int T = w.size();
   const int levels = std::max(1, o.levels);
-  std::vector<std::vector<GradImage>> pyr(T);
-  for (int t = 0; t < T; ++t) pyr[t] = grad_pyramid(w.gray[t], levels);
+  const int L = static_cast<int>(links->size());
+  const std::vector<GradImage> ref_pyr = grad_pyramid(w.gray[ref], levels);
 
-  for (Link& link : *links) {
-    MotionTrack& mt = link.motion;
-    mt.motion.assign(T, Affine2::identity());
-    mt.valid.assign(T, false);
-    mt.valid[ref] = true;
-    std::vector<std::vector<WeightedPixel>> support(levels);
-    for (int l = 0; l < levels; ++l) support[l] = level_support(link.mask, pyr[ref][l], l, o.max_pixels);
-    const MotionTrack* seed =
-        link.layer >= 0 && link.layer < static_cast<int>(init.size()) ? &init[link.layer] : nullptr;
-    std::vector<double> rms(T, 0.0), inside(T, 1.0);
-    for (int dir : {+1, -1}) {
-      Affine2 prev = Affine2::identity(), prev2 = Affine2::identity();
-      for (int t = ref + dir; t >= 0 && t < T; t += dir) {
-        // Seed: the track clusters' motion where they have one, else constant-velocity
+  struct Walk {
+    std::vector<std::vector<WeightedPixel>> support;  // per level
+    const MotionTrack* seed = nullptr;
+    std::vector<double> rms, inside;
+    Affine2 prev, prev2;
+  };
+  std::vector<Walk> walks(L);
+  for (int i = 0; i < L; ++i) {
+    Link& link = (*links)[i];
+    link.motion.motion.assign(T, Affine2::identity());
+    link.motion.valid.assign(T, false);
+    link.motion.valid[ref] = true;
+    Walk& wk = walks[i];
+    wk.support.resize(levels);
+    for (int l = 0; l < levels; ++l) wk.support[l] = level_support(link.mask, ref_pyr[l], l, o.max_pixels);
+    wk.seed = link.layer >= 0 && link.layer < static_cast<int>(init.size()) ? &init[link.layer] : nullptr;
+    wk.rms.assign(T, 0.0);
+    wk.inside.assign(T, 1.0);
+  }
+  // Frames in the outer loop, links in the inner one: one frame's pyramid is alive at a
+  // time, not the whole window's (that alone was ~280 MiB at 60 frames of 640x480).
+  for (int dir : {+1, -1}) {
+    for (Walk& wk : walks) wk.prev = wk.prev2 = Affine2::identity();
+    for (int t = ref + dir; t >= 0 && t < T; t += dir) {
+      const std::vector<GradImage> pyr = grad_pyramid(w.gray[t], levels);
+      for (int i = 0; i < L; ++i) {
+        Walk& wk = walks[i];
+        const Affine2& p = wk.prev;
+        const Affine2& q = wk.prev2;
+        // Seed: the layers' motion where EM knows it, else constant-velocity
         // extrapolation of the last two frames.
-        Affine2 guess = t == ref + dir ? prev : Affine2{2 * prev.a11 - prev2.a11, 2 * prev.a12 - prev2.a12,
-                                                        2 * prev.a21 - prev2.a21, 2 * prev.a22 - prev2.a22,
-                                                        2 * prev.tx - prev2.tx,   2 * prev.ty - prev2.ty};
-        if (seed && t < static_cast<int>(seed->valid.size()) && seed->valid[t]) guess = seed->motion[t];
+        Affine2 m = t == ref + dir ? p : Affine2{2 * p.a11 - q.a11, 2 * p.a12 - q.a12, 2 * p.a21 - q.a21,
+                                                 2 * p.a22 - q.a22, 2 * p.tx - q.tx,   2 * p.ty - q.ty};
+        if (wk.seed && t < static_cast<int>(wk.seed->valid.size()) && wk.seed->valid[t]) m = wk.seed->motion[t];
         RegistrationResult r;
-        Affine2 m = guess;
         for (int l = levels - 1; l >= 0; --l) {
-          r = register_affine(support[l], pyr[t][l], affine_to_level(m, l), o.registration);
+          r = register_affine(wk.support[l], pyr[l], affine_to_level(m, l), o.registration);
           m = affine_from_level(r.motion, l);
         }
-        mt.motion[t] = m;
-        rms[t] = r.rms;
-        inside[t] = r.inside;
-        prev2 = prev;
-        prev = m;
+        (*links)[i].motion.motion[t] = m;
+        wk.rms[t] = r.rms;
+        wk.inside[t] = r.inside;
+        wk.prev2 = wk.prev;
+        wk.prev = m;
       }
     }
-    // Validity: a frame whose residual is far above this link's typical one has lost it
-    // (occluded, out of the frame, or a wrong local minimum).
+  }
+  // Validity: a frame whose residual is far above this link's typical one has lost it
+  // (occluded, out of the frame, or a wrong local minimum).
+  for (int i = 0; i < L; ++i) {
+    const Walk& wk = walks[i];
     std::vector<double> sorted;
     for (int t = 0; t < T; ++t)
-      if (t != ref) sorted.push_back(rms[t]);
+      if (t != ref) sorted.push_back(wk.rms[t]);
     double limit = o.max_rms;
     if (limit <= 0.0 && !sorted.empty()) {
       std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
       limit = 3.5 * std::max(2.0, sorted[sorted.size() / 2]);
     }
     for (int t = 0; t < T; ++t)
-      if (t != ref) mt.valid[t] = rms[t] <= limit && inside[t] >= o.min_inside;
+      if (t != ref) (*links)[i].motion.valid[t] = wk.rms[t] <= limit && wk.inside[t] >= o.min_inside;
   }
 }
 

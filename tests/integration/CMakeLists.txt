@@ -7,3 +7,5 @@ mn_add_test(frame_source_test integration SOURCES frame_source_test.cpp cli_runn
 mn_add_test(acquire_cli_test integration SOURCES acquire_cli_test.cpp cli_runner.cpp
   LIBS nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 add_dependencies(acquire_cli_test marionette_cli)
+mn_add_test(bench_cli_test integration SOURCES bench_cli_test.cpp cli_runner.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(bench_cli_test marionette_cli)

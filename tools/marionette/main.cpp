@@ -8,6 +8,7 @@
 #include <string>
 
 #include "acquire/acquire_command.h"
+#include "bench/bench_command.h"
 #include "common/args.h"
 #include "eval/eval_command.h"
 #include "synth/synth_command.h"
@@ -29,12 +30,13 @@ const Command kCommands[] = {
      "acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N] [--labels-out PNG] [--overlay-out PNG] "
      "[--verbose] [--quiet]",
      mn::tools::run_acquire},
+    {"bench", "bench [--json]   speed and memory measured in this run, one core", mn::tools::run_bench},
     {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
 };
 
 // Subcommands of the contract that later stages bring; named here so that a user
 // gets a precise answer instead of "unknown command".
-const char* const kNotYetBuilt[] = {"track", "replay", "overlay", "bench"};
+const char* const kNotYetBuilt[] = {"track", "replay", "overlay"};
 
 void usage(std::FILE* to) {
   std::fprintf(to, "usage: marionette COMMAND [ARGS]\n");

@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: Apache-2.0
+// The bench subcommand. Keys are only printed for what this build measures; absent
+// keys mean "not measured yet", never a made-up value (DESIGN.md).
+//   convert_speedup_vs_scalar  Highway frame conversion vs its scalar reference (Google
+//                              Benchmark, 640x480 YUYV / NV12 / BGR24, geometric mean)
+//   acquire_s                  wall time of acquire_model on the upper-body window
+//                              (60 frames, 640x480, N_F = 4), one thread
+//   acquire_peak_mib           how far that raised the process's peak resident memory
+//                              (the 60 input frames it is given are not included)
+#include "bench/bench_command.h"
+
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <stdexcept>
+#include <vector>
+
+#include "acquire/acquire.h"
+#include "acquire/acquire_command.h"
+#include "common/args.h"
+#include "core/pixel_format.h"
+#include "synth/synth_command.h"
+
+namespace mn::tools {
+namespace {
+
+// Keeps each benchmark's real time per iteration (ns) instead of printing it.
+class CollectingReporter : public benchmark::BenchmarkReporter {
+ public:
+  bool ReportContext(const Context&) override { return true; }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs)
+      if (!r.error_occurred && r.run_type == Run::RT_Iteration)
+        ns[r.run_name.function_name] = r.GetAdjustedRealTime() * (r.time_unit == benchmark::kNanosecond    ? 1.0
+                                                                  : r.time_unit == benchmark::kMicrosecond ? 1e3
+                                                                  : r.time_unit == benchmark::kMillisecond ? 1e6
+                                                                                                           : 1e9);
+  }
+  std::map<std::string, double> ns;
+};
+
+struct Frame {
+  PixelFormat format;
+  std::vector<std::uint8_t> bytes;
+  std::ptrdiff_t stride;
+};
+
+Frame make_frame(PixelFormat f, int w, int h) {
+  const std::ptrdiff_t stride = f == PixelFormat::kYuyv ? 2 * w : f == PixelFormat::kNv12 ? w : 3 * w;
+  Frame fr{f, std::vector<std::uint8_t>(frame_bytes_needed(f, w, h, stride)), stride};
+  cv::Mat noise(1, static_cast<int>(fr.bytes.size()), CV_8U, fr.bytes.data());
+  cv::randu(noise, 0, 256);
+  return fr;
+}
+
+// Geometric mean over formats of reference time / Highway time, both measured now.
+double convert_speedup() {
+  const int w = 640, h = 480;
+  static std::vector<std::uint8_t> gray(w * h), rgb(w * h * 3);
+  std::vector<Frame> frames = {make_frame(PixelFormat::kYuyv, w, h), make_frame(PixelFormat::kNv12, w, h),
+                               make_frame(PixelFormat::kBgr24, w, h)};
+  for (const Frame& f : frames) {
+    for (bool simd : {true, false}) {
+      const std::string name = std::string(pixel_format_str(f.format)) + (simd ? "/hwy" : "/reference");
+      benchmark::RegisterBenchmark(name.c_str(), [&f, simd](benchmark::State& st) {
+        FrameView v{f.format, f.bytes.data(), w, h, f.stride, nullptr, 0, f.bytes.size()};
+        const GrayView g = GrayView::packed(gray.data(), w, h);
+        const RgbView c = RgbView::packed(rgb.data(), w, h, 3);
+        for (auto _ : st) {
+          const Status s = simd ? convert_frame(v, g, c) : convert_frame_reference(v, g, c);
+          benchmark::DoNotOptimize(s);
+          benchmark::ClobberMemory();
+        }
+      })->MinTime(0.2);
+    }
+  }
+  CollectingReporter rep;
+  benchmark::RunSpecifiedBenchmarks(&rep);
+  benchmark::ClearRegisteredBenchmarks();
+  double log_sum = 0.0;
+  int n = 0;
+  for (const Frame& f : frames) {
+    const std::string base = pixel_format_str(f.format);
+    const double simd = rep.ns.at(base + "/hwy"), ref = rep.ns.at(base + "/reference");
+    log_sum += std::log(ref / simd);
+    ++n;
+  }
+  return std::exp(log_sum / n);
+}
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // Linux reports KiB
+}
+
+struct AcquireFigures {
+  double seconds = 0.0, peak_mib = 0.0;
+  int joints = 0;
+};
+
+AcquireFigures bench_acquire() {
+  char dir_template[] = "/tmp/mn_bench_XXXXXX";
+  if (!mkdtemp(dir_template)) throw std::runtime_error("bench: cannot make a temporary directory");
+  const std::string dir = dir_template;
+  // Render in a child process, so that rendering's memory does not raise this one's peak.
+  const pid_t pid = fork();
+  if (pid == 0) {
+    // The child's report lines would land in the middle of --json output.
+    if (std::freopen("/dev/null", "w", stdout) == nullptr) _exit(1);
+    try {
+      SynthOptions o;
+      o.scene = "upper-body";
+      o.out_dir = dir;
+      write_sequence(o);
+      _exit(0);
+    } catch (...) {
+      _exit(1);
+    }
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("bench: rendering upper-body failed");
+  const acquire::FrameWindow window = read_window(dir, 60);
+  const double before = peak_rss_mib();
+  const auto t0 = std::chrono::steady_clock::now();
+  const acquire::AcquireResult r = acquire::acquire_model(window, acquire::AcquireOptions{});
+  AcquireFigures f;
+  f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  f.peak_mib = peak_rss_mib() - before;
+  f.joints = static_cast<int>(r.model.joints.size());
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  return f;
+}
+
+}  // namespace
+
+int run_bench(int argc, char** argv) {
+  const Args args(argc, argv, {}, {"json"});
+  args.expect_positional(0, "");
+  cv::setNumThreads(1);  // every figure is for one core
+  int bargc = 1;
+  char prog[] = "marionette-bench";
+  char* bargv[] = {prog, nullptr};
+  benchmark::Initialize(&bargc, bargv);
+
+  const double speedup = convert_speedup();
+  const AcquireFigures acq = bench_acquire();
+  if (args.flag("json")) {
+    nlohmann::ordered_json j;
+    j["convert_speedup_vs_scalar"] = speedup;
+    j["acquire_s"] = acq.seconds;
+    j["acquire_peak_mib"] = acq.peak_mib;
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("convert_speedup_vs_scalar  %.2f x  (Highway vs scalar reference, 640x480 YUYV/NV12/BGR24)\n", speedup);
+    std::printf("acquire_s                  %.2f s  (upper-body, 60 frames 640x480, one thread; %d joints)\n",
+                acq.seconds, acq.joints);
+    std::printf("acquire_peak_mib           %.1f MiB (rise of peak RSS during acquisition)\n", acq.peak_mib);
+  }
+  return 0;
+}
+
+}  // namespace mn::tools
