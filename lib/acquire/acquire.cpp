@@ -226,8 +226,8 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   pass_frames = fwd;
   pass_frames.insert(pass_frames.end(), bwd.begin(), bwd.end());
   report("motion hypotheses", 0.2);
-  // The regions are found over a longer span than the EM uses: a slow upper arm moves
-  // too little in +-N_F frames to stand out from the body it turns on.
+  // The regions may be found over a longer span than the EM uses (a slow upper arm
+  // moves little in +-N_F frames); 8 frames measured worse than 4, so it defaults to N_F.
   std::vector<int> hyp_frames = pass_frames;
   for (int i = nf + 1; i <= o.hypothesis_span; ++i)
     for (int f : {ref + i, ref - i})
