@@ -9,3 +9,5 @@ mn_add_test(acquire_cli_test integration SOURCES acquire_cli_test.cpp cli_runner
 add_dependencies(acquire_cli_test marionette_cli)
 mn_add_test(bench_cli_test integration SOURCES bench_cli_test.cpp cli_runner.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(bench_cli_test marionette_cli)
+mn_add_test(middlebury_affine_test integration SOURCES middlebury_affine_test.cpp
+  LIBS marionette_acquire opencv_imgcodecs)
