@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
 # README command 1: set everything up and run the main job end to end on the
-# embedded default. Today: generate the upper-body sequence (paper Fig. 5) and score
-# its ground-truth model with `marionette eval` (the paper's Table 1).
+# embedded default. Today: generate the upper-body sequence (paper Fig. 5), learn its
+# articulated model from the frames alone with `marionette acquire`, and score it
+# against the ground truth with `marionette eval` (the paper's Table 1).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,12 +12,15 @@ cmake --preset default >/dev/null
 cmake --build --preset default --target marionette_cli
 
 OUT=build/demo
-rm -rf "$OUT/upper-body"
+SEQ=$OUT/upper-body
+rm -rf "$OUT"
 mkdir -p "$OUT"
-build/bin/marionette synth upper-body --out "$OUT/upper-body" --frames 60
-build/bin/marionette eval --gt "$OUT/upper-body/gt.json" --model "$OUT/upper-body/model_gt.json"
-build/bin/marionette eval --gt "$OUT/upper-body/gt.json" --model "$OUT/upper-body/model_gt.json" --json > "$OUT/eval.json"
+build/bin/marionette synth upper-body --out "$SEQ" --frames 60
+build/bin/marionette acquire "$SEQ" --out "$OUT/model.json" --overlay-out "$OUT/overlay.png"
+build/bin/marionette eval --gt "$SEQ/gt.json" --model "$OUT/model.json"
+build/bin/marionette eval --gt "$SEQ/gt.json" --model "$OUT/model.json" --json > "$OUT/eval.json"
 
 echo
-echo "demo: frames in $OUT/upper-body/frames/, ground truth in $OUT/upper-body/gt.json,"
-echo "demo: ground-truth model in $OUT/upper-body/model_gt.json, scores in $OUT/eval.json"
+echo "demo: frames in $SEQ/frames/, ground truth in $SEQ/gt.json"
+echo "demo: learned model in $OUT/model.json (+ link textures), picture in $OUT/overlay.png"
+echo "demo: Table-1 scores in $OUT/eval.json"
