@@ -121,11 +121,8 @@ double photometric_cost(const FrameWindow& w, int ref, const std::vector<int>& f
     const cv::Mat& img = w.gray[frames[f]];
     for (const Vec2& p : pts) {
       const Vec2 q = motion[f].apply(p);
-      if (q.x < 0 || q.y < 0 || q.x > img.cols - 1.001 || q.y > img.rows - 1.001) continue;
-      const int x0 = static_cast<int>(q.x), y0 = static_cast<int>(q.y);
-      const double fx = q.x - x0, fy = q.y - y0;
-      const double v = (1 - fy) * ((1 - fx) * img.at<std::uint8_t>(y0, x0) + fx * img.at<std::uint8_t>(y0, x0 + 1)) +
-                       fy * ((1 - fx) * img.at<std::uint8_t>(y0 + 1, x0) + fx * img.at<std::uint8_t>(y0 + 1, x0 + 1));
+      float v;
+      if (!sample_bilinear_as<std::uint8_t>(img, q.x, q.y, &v)) continue;
       const double r = std::fabs(w.gray[ref].at<std::uint8_t>(static_cast<int>(p.y), static_cast<int>(p.x)) - v);
       sum += r <= 10.0 ? r * r : 10.0 * (2 * r - 10.0);
       ++n;

@@ -36,21 +36,28 @@ std::vector<cv::Mat> color_pyramid(const cv::Mat& rgb8u, int levels);
 Affine2 affine_to_level(const Affine2& m, int level);
 Affine2 affine_from_level(const Affine2& m, int level);
 
-/// Bilinear sample of a CV_32F image at (x, y); false outside [0, w-1] x [0, h-1].
-inline bool sample_bilinear(const cv::Mat& img, double x, double y, float* out) {
+/// Bilinear sample of a single-channel image of T (float or 8-bit) at (x, y); false
+/// outside [0, w-1] x [0, h-1].
+template <typename T>
+inline bool sample_bilinear_as(const cv::Mat& img, double x, double y, float* out) {
   if (!(x >= 0.0 && y >= 0.0 && x <= img.cols - 1 && y <= img.rows - 1)) return false;
   int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
   if (x0 >= img.cols - 1) x0 = img.cols - 2;
   if (y0 >= img.rows - 1) y0 = img.rows - 2;
   if (x0 < 0 || y0 < 0) {  // a 1-pixel-wide image
-    *out = img.at<float>(0, 0);
+    *out = static_cast<float>(img.at<T>(0, 0));
     return true;
   }
   const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-  const float* r0 = img.ptr<float>(y0) + x0;
-  const float* r1 = img.ptr<float>(y0 + 1) + x0;
+  const T* r0 = img.ptr<T>(y0) + x0;
+  const T* r1 = img.ptr<T>(y0 + 1) + x0;
   *out = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
   return true;
+}
+
+/// Bilinear sample of a CV_32F image.
+inline bool sample_bilinear(const cv::Mat& img, double x, double y, float* out) {
+  return sample_bilinear_as<float>(img, x, y, out);
 }
 
 /// A reference pixel that takes part in a registration, with its weight.

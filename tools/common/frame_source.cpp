@@ -27,7 +27,7 @@ cv::Mat to_bgr8(const cv::Mat& m) {
 
 class DirectorySource final : public FrameSource {
  public:
-  DirectorySource(std::string dir, std::vector<std::string> files) : dir_(std::move(dir)), files_(std::move(files)) {
+  explicit DirectorySource(std::vector<std::string> files) : files_(std::move(files)) {
     const cv::Mat first = cv::imread(files_[0], cv::IMREAD_UNCHANGED);
     if (first.empty()) throw std::runtime_error(files_[0] + ": cannot decode image");
     width_ = first.cols;
@@ -51,7 +51,6 @@ class DirectorySource final : public FrameSource {
   int height() const override { return height_; }
 
  private:
-  std::string dir_;
   std::vector<std::string> files_;
   int index_ = -1;
   int width_ = 0, height_ = 0;
@@ -118,7 +117,7 @@ std::unique_ptr<FrameSource> FrameSource::open(const std::string& path) {
       dir = (fs::path(path) / "frames").string();
     auto files = list_frame_files(dir);
     if (files.empty()) throw std::runtime_error(path + ": directory holds no *.png or *.jpg frames");
-    return std::make_unique<DirectorySource>(dir, std::move(files));
+    return std::make_unique<DirectorySource>(std::move(files));
   }
   if (!fs::exists(path, ec)) throw std::runtime_error(path + ": no such file or directory");
   return std::make_unique<VideoSource>(path);
