@@ -287,6 +287,15 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   std::sort(r.links.begin(), r.links.end(), [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
   estimate_link_motions(w, ref, refined, o.link_motion, &r.links);
   merge_rigid_links(w.rgb[ref], o.rigid_merge_px, &r.links);
+  // EM saw only +-N_F frames; over the whole window a part that moved with its
+  // neighbour there (or that EM could not place at all) may move on its own.
+  report("splitting links", 0.8);
+  const cv::Mat unassigned = r.labels < 0;
+  if (split_nonrigid_links(w, ref, std::max(16, min_area), o.split, o.link_motion, unassigned, &r.links) > 0) {
+    std::stable_sort(r.links.begin(), r.links.end(),
+                     [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
+    merge_rigid_links(w.rgb[ref], o.rigid_merge_px, &r.links);
+  }
 
   report("estimating joints", 0.9);
   std::vector<MotionTrack> motions;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Model acquisition end to end (paper Sect. 3-4): feature tracks -> track clusters ->
-// layered EM (forward and backward) -> links -> joints -> kinematic tree -> model.
+// layered EM (forward and backward) -> links -> links split where they are not rigid
+// over the whole window -> joints -> kinematic tree -> model.
 // When it cannot succeed it says why, as a reason the daemon can show the user.
 #pragma once
 
@@ -12,6 +13,7 @@
 #include "acquire/features.h"
 #include "acquire/joints.h"
 #include "acquire/layers.h"
+#include "acquire/link_split.h"
 #include "acquire/links.h"
 #include "acquire/motion_hypotheses.h"
 #include "acquire/track_cluster.h"
@@ -49,6 +51,7 @@ struct AcquireOptions {
   HypothesisOptions hypotheses;
   LayerOptions em;
   LinkMotionOptions link_motion;
+  SplitOptions split;
   JointParams joint;
   TreeParams tree;
   /// Called with a stage name and the overall fraction done (0..1); may be empty.

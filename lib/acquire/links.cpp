@@ -8,9 +8,6 @@
 
 namespace mn::acquire {
 
-namespace {
-
-// A link's box, moments and texture from its support mask.
 void describe_link(const cv::Mat& ref_rgb, Link* l) {
   const cv::Rect box = cv::boundingRect(l->mask);
   l->bbox = {box.x, box.y, box.width, box.height};
@@ -20,8 +17,6 @@ void describe_link(const cv::Mat& ref_rgb, Link* l) {
   ch.push_back(l->mask(box).clone());
   cv::merge(ch, l->texture);
 }
-
-}  // namespace
 
 std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv::Mat& ref_rgb, int min_area) {
   std::vector<Link> links;

@@ -23,6 +23,9 @@ struct Link {
   MotionTrack motion;  // over every frame of the window
 };
 
+/// Fills a link's box, moments (Eq. 19) and RGBA texture from its mask.
+void describe_link(const cv::Mat& ref_rgb, Link* l);
+
 /// One link per layer whose largest connected component covers at least `min_area`
 /// pixels; `labels` is CV_32S with layer ids (-1 = outlier).
 std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv::Mat& ref_rgb, int min_area);

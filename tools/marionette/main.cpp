@@ -28,7 +28,7 @@ const Command kCommands[] = {
      mn::tools::run_synth},
     {"acquire",
      "acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N] [--labels-out PNG] [--overlay-out PNG] "
-     "[--verbose] [--quiet]",
+     "[--no-split] [--verbose] [--quiet]",
      mn::tools::run_acquire},
     {"bench", "bench [--json]   speed and memory measured in this run, one core", mn::tools::run_bench},
     {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},

@@ -1,0 +1,267 @@
+// SPDX-License-Identifier: Apache-2.0
+// Splitting links that are not rigid over the whole window (see link_split.h).
+#include "acquire/link_split.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "acquire/motion_hypotheses.h"
+
+namespace mn::acquire {
+namespace {
+
+// Per pixel of `mask` inside `roi`: the summed truncated residual |I_0(x) - I_t(M_t x)|
+// over `frames`, how many frames exceed `tau`, and in how many the point stayed inside.
+struct ResidualMaps {
+  cv::Mat cost, fails, count;  // CV_32F, the size of the reference
+};
+
+ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, const cv::Rect& roi,
+                           const MotionTrack& m, const std::vector<int>& frames, double tau, double cap) {
+  ResidualMaps r;
+  for (cv::Mat* a : {&r.cost, &r.fails, &r.count}) *a = cv::Mat::zeros(mask.size(), CV_32F);
+  const cv::Mat& i0 = w.gray[ref];
+  for (int t : frames) {
+    const Affine2& a = m.motion[t];
+    const cv::Mat& img = w.gray[t];
+    for (int y = roi.y; y < roi.y + roi.height; ++y) {
+      const std::uint8_t* mk = mask.ptr<std::uint8_t>(y);
+      const std::uint8_t* g0 = i0.ptr<std::uint8_t>(y);
+      float* c = r.cost.ptr<float>(y);
+      float* f = r.fails.ptr<float>(y);
+      float* n = r.count.ptr<float>(y);
+      for (int x = roi.x; x < roi.x + roi.width; ++x) {
+        if (!mk[x]) continue;
+        const Vec2 q = a.apply({double(x), double(y)});
+        float v;
+        if (!sample_bilinear_as<std::uint8_t>(img, q.x, q.y, &v)) continue;
+        const double res = std::fabs(g0[x] - v);
+        c[x] += static_cast<float>(std::min(res, cap));
+        f[x] += res > tau ? 1.0f : 0.0f;
+        n[x] += 1.0f;
+      }
+    }
+  }
+  return r;
+}
+
+// The link's typical residual under its own motion (median over a thinned support of
+// the per-pixel mean), so that a noisy window does not make every pixel fail.
+double typical_residual(const FrameWindow& w, int ref, const Link& link, const std::vector<int>& frames) {
+  std::vector<float> per_pixel;
+  for (int y = 0; y < link.mask.rows; y += 4)
+    for (int x = 0; x < link.mask.cols; x += 4) {
+      if (!link.mask.at<std::uint8_t>(y, x)) continue;
+      double sum = 0;
+      int n = 0;
+      for (int t : frames) {
+        const Vec2 q = link.motion.motion[t].apply({double(x), double(y)});
+        float v;
+        if (!sample_bilinear_as<std::uint8_t>(w.gray[t], q.x, q.y, &v)) continue;
+        sum += std::fabs(w.gray[ref].at<std::uint8_t>(y, x) - v);
+        ++n;
+      }
+      if (n) per_pixel.push_back(static_cast<float>(sum / n));
+    }
+  if (per_pixel.empty()) return 0.0;
+  std::nth_element(per_pixel.begin(), per_pixel.begin() + per_pixel.size() / 2, per_pixel.end());
+  return per_pixel[per_pixel.size() / 2];
+}
+
+// The largest 4-connected component of a mask, or the one overlapping `prefer` most.
+cv::Mat pick_component(const cv::Mat& mask, const cv::Mat* prefer) {
+  cv::Mat cc, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, cc, stats, centroids, 4, CV_32S);
+  int best = -1;
+  double best_score = 0.0;
+  for (int c = 1; c < n; ++c) {
+    const double score =
+        prefer ? cv::countNonZero((cc == c) & *prefer) : static_cast<double>(stats.at<int>(c, cv::CC_STAT_AREA));
+    if (score > best_score) best = c, best_score = score;
+  }
+  return best < 0 ? cv::Mat::zeros(mask.size(), CV_8U) : cv::Mat(cc == best);
+}
+
+// A body part's motion is smooth and nearly area-preserving; a registration that ran
+// off (onto whatever swept over the part, or out of the picture) is not.
+bool plausible(const MotionTrack& m, const Vec2& centre, const SplitOptions& o) {
+  const int T = static_cast<int>(m.motion.size());
+  for (int t = 0; t < T; ++t) {
+    if (!m.valid[t]) continue;
+    const Affine2& a = m.motion[t];
+    const double det = a.a11 * a.a22 - a.a12 * a.a21;
+    if (!(det > 0.6 && det < 1.6)) return false;
+    if (t > 0 && m.valid[t - 1] && norm(a.apply(centre) - m.motion[t - 1].apply(centre)) > o.max_step_px) return false;
+  }
+  return true;
+}
+
+cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
+  const int dx = static_cast<int>(r.width * by) + 8, dy = static_cast<int>(r.height * by) + 8;
+  return cv::Rect(r.x - dx, r.y - dy, r.width + 2 * dx, r.height + 2 * dy) & cv::Rect(cv::Point(0, 0), bounds);
+}
+
+// Tries to split one part off link `i`; true when it did.
+bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions& o, const LinkMotionOptions& mo,
+                std::size_t i, bool pseudo, std::vector<Link>* links) {
+  const Link& link = (*links)[i];
+  const int T = w.size();
+  std::vector<int> frames;
+  for (int t = 0; t < T; t += std::max(1, o.frame_step))
+    if (t != ref && link.motion.valid[t]) frames.push_back(t);
+  if (frames.size() < 4) return false;
+  const double tau = std::max(o.min_residual, 3.0 * typical_residual(w, ref, link, frames));
+  const double cap = 2.0 * tau;
+  const cv::Rect all(cv::Point(0, 0), link.mask.size());
+  const ResidualMaps own = residual_maps(w, ref, link.mask, all, link.motion, frames, tau, cap);
+
+  // Parts that fail many frames. Texture is sparse, so the failing pixels are closed
+  // into regions before they are counted.
+  cv::Mat failing = (own.fails >= o.min_fail_fraction * cv::max(own.count, 1.0)) & (own.count > 0);
+  failing.convertTo(failing, CV_8U);
+  failing &= link.mask;
+  cv::morphologyEx(failing, failing, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {9, 9}));
+  cv::morphologyEx(failing, failing, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  failing &= link.mask;
+  cv::Mat cc, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(failing, cc, stats, centroids, 4, CV_32S);
+  std::vector<int> parts;
+  for (int c = 1; c < n; ++c)
+    if (stats.at<int>(c, cv::CC_STAT_AREA) >= min_area / 2) parts.push_back(c);
+  std::sort(parts.begin(), parts.end(),
+            [&](int a, int b) { return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA); });
+  if (parts.size() > 3) parts.resize(3);
+
+  for (int c : parts) {
+    // Alternate between the part's motion over the window (estimated like any link's)
+    // and its support (the link's pixels near it that this motion explains better than
+    // the link's): the failing pixels mix the part with what swept over the link, and
+    // the first motion is a compromise that the next supports sharpen.
+    cv::Mat part = cc == c;
+    MotionTrack pm;
+    pm.motion = link.motion.motion;
+    pm.valid.assign(T, false);
+    for (int t : {ref - 1, ref + 1})
+      if (t >= 0 && t < T) pm.valid[t] = link.motion.valid[t];
+    std::vector<int> common;
+    ResidualMaps a, b;
+    cv::Rect roi;
+    bool lost = false;
+    for (int round = 0; round < o.rounds && !lost; ++round) {
+      std::vector<Link> one(1);
+      one[0].mask = part;
+      one[0].layer = 0;
+      describe_link(w.rgb[ref], &one[0]);
+      estimate_link_motions(w, ref, {pm}, mo, &one);
+      pm = one[0].motion;
+      common.clear();
+      for (int t : frames)
+        if (pm.valid[t]) common.push_back(t);
+      if (common.size() < 4) {
+        lost = true;
+        break;
+      }
+      roi = grown(cv::boundingRect(part), 0.5, link.mask.size());
+      a = residual_maps(w, ref, link.mask, roi, link.motion, common, tau, cap);
+      b = residual_maps(w, ref, link.mask, roi, pm, common, tau, cap);
+      // Share the link's pixels near the part out by which motion explains them better
+      // (per compared frame), averaged over a box so that flat pixels follow their
+      // textured neighbours.
+      cv::Mat gain = cv::Mat::zeros(link.mask.size(), CV_32F);
+      for (int y = roi.y; y < roi.y + roi.height; ++y)
+        for (int x = roi.x; x < roi.x + roi.width; ++x) {
+          const float na = a.count.at<float>(y, x), nb = b.count.at<float>(y, x);
+          if (na > 0 && nb > 0) gain.at<float>(y, x) = a.cost.at<float>(y, x) / na - b.cost.at<float>(y, x) / nb;
+        }
+      cv::Mat support;
+      link.mask.convertTo(support, CV_32F, 1.0 / 255.0);
+      const cv::Size box(o.smooth_px, o.smooth_px);
+      cv::Mat gain_sum, support_sum;
+      cv::boxFilter(gain, gain_sum, CV_32F, box, {-1, -1}, false);
+      cv::boxFilter(support, support_sum, CV_32F, box, {-1, -1}, false);
+      cv::Mat moved = gain_sum > o.min_gain * support_sum;
+      moved &= link.mask;
+      cv::Mat in_roi = cv::Mat::zeros(link.mask.size(), CV_8U);
+      in_roi(roi).setTo(255);
+      moved &= in_roi;
+      const cv::Mat next = pick_component(moved, &part);
+      if (cv::countNonZero(next) < min_area / 2) {
+        lost = true;
+        break;
+      }
+      part = next;
+    }
+    if (lost || !plausible(pm, shape_from_mask(part).mean, o)) continue;
+
+    // Does its motion explain the part far better, and does it move apart from the link?
+    const double cost_link = cv::mean(a.cost, part)[0];
+    const double cost_part = cv::mean(b.cost, part)[0];
+    if (!(cost_part <= o.max_cost_ratio * cost_link)) continue;
+    std::vector<Vec2> pts;
+    for (int y = 0; y < part.rows; y += 3)
+      for (int x = 0; x < part.cols; x += 3)
+        if (part.at<std::uint8_t>(y, x)) pts.push_back({double(x), double(y)});
+    std::vector<Affine2> ma, mb;
+    for (int t : common) {
+      ma.push_back(link.motion.motion[t]);
+      mb.push_back(pm.motion[t]);
+    }
+    const double apart = motion_disagreement(ma, mb, pts);
+    if (apart < o.min_apart_px) continue;
+    const cv::Mat& new_part = part;
+    const cv::Mat rest = pick_component(link.mask & ~new_part, nullptr);
+    // The rest of the unassigned pseudo-link is dropped after, so its size does not matter.
+    if (cv::countNonZero(new_part) < min_area || (!pseudo && cv::countNonZero(rest) < min_area)) continue;
+
+    // Both links with their final supports, their motions re-estimated from the ones
+    // above (the pseudo-link of unassigned pixels only gives its pixels up).
+    std::vector<Link> two(2);
+    two[0].mask = rest;
+    two[1].mask = new_part;
+    two[0].layer = 0;
+    two[1].layer = 1;
+    if (pseudo) {
+      (*links)[i].mask = rest;
+      two.erase(two.begin());
+      describe_link(w.rgb[ref], &two[0]);
+      two[0].layer = 0;
+      estimate_link_motions(w, ref, {pm}, mo, &two);
+    } else {
+      for (Link& l : two) describe_link(w.rgb[ref], &l);
+      estimate_link_motions(w, ref, {link.motion, pm}, mo, &two);
+      two[0].layer = link.layer;
+      (*links)[i] = std::move(two[0]);
+    }
+    two.back().layer = -1;
+    links->push_back(std::move(two.back()));
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int split_nonrigid_links(const FrameWindow& w, int ref, int min_area, const SplitOptions& o,
+                         const LinkMotionOptions& motion_options, const cv::Mat& unassigned, std::vector<Link>* links) {
+  int splits = 0;
+  const std::size_t real = links->size();
+  // The unassigned pixels as a still pseudo-link, searched last and dropped after.
+  const bool adopt = !unassigned.empty() && cv::countNonZero(unassigned) >= min_area;
+  if (adopt) {
+    Link still;
+    still.mask = unassigned.clone();
+    still.motion.motion.assign(w.size(), Affine2::identity());
+    still.motion.valid.assign(w.size(), true);
+    links->push_back(std::move(still));
+  }
+  // New links are appended and examined in turn: a whole arm split off the background
+  // may itself hold an upper arm and a forearm.
+  for (std::size_t i = 0; i < links->size() && splits < o.max_splits; ++i)
+    while (splits < o.max_splits && split_once(w, ref, min_area, o, motion_options, i, adopt && i == real, links))
+      ++splits;
+  if (adopt) links->erase(links->begin() + static_cast<long>(real));
+  return splits;
+}
+
+}  // namespace mn::acquire

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: Apache-2.0
+// Splitting links that are not rigid over the whole window (beyond the paper).
+//
+// The layered EM sees only the N_F frames on each side of the reference. A part that
+// happens to move with its neighbour there (an upper arm at the turn of its swing, an
+// elbow that is not bending just then) lands in the neighbour's layer, and the joint
+// between them is lost. Over the whole calibration window the two do move apart, and
+// the link's fixed-support motion then leaves that part unexplained. This stage looks
+// for such parts in every link: pixels the link's motion fails in many frames of the
+// window, grouped into regions; a region becomes a link of its own when its own motion,
+// estimated over the window like any link's, explains it far better and really differs
+// from the link's. The pixels are then shared out between the two by which motion
+// explains them, smoothed so that untextured pixels follow their neighbours.
+#pragma once
+
+#include <vector>
+
+#include "acquire/links.h"
+#include "acquire/window.h"
+
+namespace mn::acquire {
+
+struct SplitOptions {
+  int frame_step = 2;              // every this many frames of the window are compared
+  double min_residual = 24.0;      // gray levels: a pixel fails a frame beyond max(this, 3 x the link's median)
+  double min_fail_fraction = 0.3;  // ... and a part fails at least this share of the compared frames
+  double max_cost_ratio = 0.6;     // the part's own motion must cut its residual cost to this fraction
+  double min_apart_px = 3.0;       // ... and carry it this far from where the link's motion does, somewhere
+  double max_step_px = 15.0;       // a part's centre moves at most this far from frame to frame
+  int rounds = 3;                  // motion <-> support alternations per candidate part
+  double min_gain = 0.5;           // gray levels per frame by which the part's motion must explain a pixel better
+  int smooth_px = 11;              // box over which the per-pixel evidence is averaged when sharing pixels out
+  int max_splits = 6;              // in all, a guard against runaway splitting of a noisy window
+};
+
+/// Splits the links of `links` (motions already estimated over the window) whose
+/// support holds a part that moves differently; new links are appended with layer -1
+/// and both motions re-estimated. `min_area` is the smallest link (pixels).
+///
+/// `unassigned` (CV_8U, may be empty) holds the pixels EM gave no layer (its outliers):
+/// it is searched the same way, as a region that stays still, so that a part EM could
+/// not place (a limb too slow near the reference to be told from the background, yet
+/// too fast to be the background's) still becomes a link when it moves over the window.
+/// Returns the number of links added.
+int split_nonrigid_links(const FrameWindow& w, int ref, int min_area, const SplitOptions& o,
+                         const LinkMotionOptions& motion_options, const cv::Mat& unassigned, std::vector<Link>* links);
+
+}  // namespace mn::acquire
