@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 namespace mn::acquire {
@@ -26,6 +27,15 @@ const char* failure_str(Failure f) {
 }
 
 namespace {
+
+// One line for the caller's log, when it asked for one.
+template <typename... A>
+void trace(const AcquireOptions& o, const char* fmt, A... args) {
+  if (!o.trace) return;
+  char line[256];
+  std::snprintf(line, sizeof line, fmt, args...);
+  o.trace(line);
+}
 
 AcquireResult fail(AcquireResult r, Failure f, std::string why) {
   r.failure = f;
@@ -230,8 +240,14 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     for (int f : {ref + i, ref - i})
       if (f >= 0 && f < T) hyp_frames.push_back(f);
   std::vector<std::vector<Affine2>> hyp;
-  for (const MotionHypothesis& h : motion_hypotheses(w, ref, hyp_frames, o.hypotheses))
+  for (const MotionHypothesis& h : motion_hypotheses(w, ref, hyp_frames, o.hypotheses)) {
     hyp.emplace_back(h.motion.begin(), h.motion.begin() + static_cast<long>(pass_frames.size()));
+    const cv::Moments mo = cv::moments(h.support, true);
+    const Vec2 c{mo.m10 / std::max(1.0, mo.m00), mo.m01 / std::max(1.0, mo.m00)};
+    const Vec2 d = h.motion[nf - 1].apply(c) - c;
+    trace(o, "hypothesis %zu: area %.0f centre (%.0f, %.0f) moves (%.2f, %.2f) px by frame +%d", hyp.size() - 1, h.area,
+          c.x, c.y, d.x, d.y, nf);
+  }
   for (int k = 0; k < clusters.k; ++k) {
     std::vector<Vec2> members;
     for (int i = 0; i < tracks.size(); ++i)
@@ -248,6 +264,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "everything moved as one region: move your arms relative to your body");
   const int K = static_cast<int>(hyp.size());
+  trace(o, "%d layer hypotheses (%d track clusters)", K, clusters.k);
   std::vector<std::vector<Affine2>> init_fwd(K), init_bwd(K);
   for (int k = 0; k < K; ++k) {
     init_fwd[k].assign(hyp[k].begin(), hyp[k].begin() + nf);
@@ -264,6 +281,11 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   match_backward_layers(fwd_labels, K, &bwd_labels);
   merge_equal_layers(w, ref, forward, backward, o.hypotheses.global_merge_px, &fwd_labels, &bwd_labels);
   r.labels = combine_labels(fwd_labels, bwd_labels);
+  if (o.trace)
+    for (int k = -1; k < K; ++k)
+      trace(o, "layer %d: %d px forward, %d backward, %d after merging and intersecting; sigma %.1f / %.1f", k,
+            cv::countNonZero(pass_labels(forward) == k), cv::countNonZero(pass_labels(backward) == k),
+            cv::countNonZero(r.labels == k), k >= 0 ? forward.sigma[k] : 0.0, k >= 0 ? backward.sigma[k] : 0.0);
 
   // The EM's motions seed the link motions at the pass frames; the track clusters'
   // cannot, since layers no longer correspond to clusters.
@@ -281,9 +303,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   report("extracting links", 0.65);
   const int min_area = static_cast<int>(o.min_link_area * w.width() * w.height());
   r.links = extract_links(r.labels, K, w.rgb[ref], std::max(16, min_area));
-  if (r.links.size() < 2)
+  if (r.links.empty())
     return fail(std::move(r), Failure::kNoRelativeMotion,
-                "fewer than two regions moved differently: move your arms relative to your body");
+                "no region moved coherently: move your arms relative to your body");
   std::sort(r.links.begin(), r.links.end(), [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
   estimate_link_motions(w, ref, refined, o.link_motion, &r.links);
   merge_rigid_links(w.rgb[ref], o.rigid_merge_px, &r.links);
@@ -291,11 +313,16 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   // neighbour there (or that EM could not place at all) may move on its own.
   report("splitting links", 0.8);
   const cv::Mat unassigned = r.labels < 0;
-  if (split_nonrigid_links(w, ref, std::max(16, min_area), o.split, o.link_motion, unassigned, &r.links) > 0) {
+  SplitOptions split = o.split;
+  if (!split.trace) split.trace = o.trace;
+  if (split_nonrigid_links(w, ref, std::max(16, min_area), split, o.link_motion, unassigned, &r.links) > 0) {
     std::stable_sort(r.links.begin(), r.links.end(),
                      [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
     merge_rigid_links(w.rgb[ref], o.rigid_merge_px, &r.links);
   }
+  if (r.links.size() < 2)
+    return fail(std::move(r), Failure::kNoRelativeMotion,
+                "fewer than two regions moved differently: move your arms relative to your body");
 
   report("estimating joints", 0.9);
   std::vector<MotionTrack> motions;

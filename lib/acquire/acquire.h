@@ -54,6 +54,9 @@ struct AcquireOptions {
   SplitOptions split;
   JointParams joint;
   TreeParams tree;
+  /// Called with one line on each decision worth knowing when a result surprises
+  /// (hypotheses, layer sizes, why a link was or was not split); may be empty.
+  std::function<void(const char* line)> trace;
   /// Called with a stage name and the overall fraction done (0..1); may be empty.
   std::function<void(const char* stage, double done)> progress;
 };

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 #include "acquire/motion_hypotheses.h"
@@ -83,18 +84,31 @@ cv::Mat pick_component(const cv::Mat& mask, const cv::Mat* prefer) {
   return best < 0 ? cv::Mat::zeros(mask.size(), CV_8U) : cv::Mat(cc == best);
 }
 
-// A body part's motion is smooth and nearly area-preserving; a registration that ran
-// off (onto whatever swept over the part, or out of the picture) is not.
-bool plausible(const MotionTrack& m, const Vec2& centre, const SplitOptions& o) {
-  const int T = static_cast<int>(m.motion.size());
-  for (int t = 0; t < T; ++t) {
-    if (!m.valid[t]) continue;
-    const Affine2& a = m.motion[t];
-    const double det = a.a11 * a.a22 - a.a12 * a.a21;
-    if (!(det > 0.6 && det < 1.6)) return false;
-    if (t > 0 && m.valid[t - 1] && norm(a.apply(centre) - m.motion[t - 1].apply(centre)) > o.max_step_px) return false;
+// A body part's motion is smooth and changes its area only as far as a camera zoom
+// does. Where the walk outwards from the reference breaks either rule it ran off
+// (onto whatever swept over the part, or out of the picture), and every frame after
+// that one, walked from it, is as unreliable: all are marked invalid.
+void drop_runaway_frames(int ref, const Vec2& centre, const SplitOptions& o, MotionTrack* m) {
+  const int T = static_cast<int>(m->motion.size());
+  for (int dir : {+1, -1}) {
+    bool broken = false;
+    for (int t = ref + dir; t >= 0 && t < T; t += dir) {
+      const Affine2& a = m->motion[t];
+      const double det = a.a11 * a.a22 - a.a12 * a.a21;
+      broken = broken || !(det > 1.0 / o.max_area_change && det < o.max_area_change) ||
+               norm(a.apply(centre) - m->motion[t - dir].apply(centre)) > o.max_step_px;
+      if (broken) m->valid[t] = false;
+    }
   }
-  return true;
+}
+
+// One line for the caller's log, when it asked for one.
+template <typename... A>
+void trace(const SplitOptions& o, const char* fmt, A... args) {
+  if (!o.trace) return;
+  char line[256];
+  std::snprintf(line, sizeof line, fmt, args...);
+  o.trace(line);
 }
 
 cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
@@ -155,6 +169,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
       describe_link(w.rgb[ref], &one[0]);
       estimate_link_motions(w, ref, {pm}, mo, &one);
       pm = one[0].motion;
+      drop_runaway_frames(ref, one[0].shape.mean, o, &pm);
       common.clear();
       for (int t : frames)
         if (pm.valid[t]) common.push_back(t);
@@ -192,12 +207,20 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
       }
       part = next;
     }
-    if (lost || !plausible(pm, shape_from_mask(part).mean, o)) continue;
+    const Vec2 centre = shape_from_mask(part).mean;
+    if (lost) {
+      trace(o, "split: link %zu part at (%.0f, %.0f): lost its own motion", i, centre.x, centre.y);
+      continue;
+    }
 
     // Does its motion explain the part far better, and does it move apart from the link?
     const double cost_link = cv::mean(a.cost, part)[0];
     const double cost_part = cv::mean(b.cost, part)[0];
-    if (!(cost_part <= o.max_cost_ratio * cost_link)) continue;
+    if (!(cost_part <= o.max_cost_ratio * cost_link)) {
+      trace(o, "split: link %zu part at (%.0f, %.0f) area %d: own motion costs %.1f, the link's %.1f: no better", i,
+            centre.x, centre.y, cv::countNonZero(part), cost_part, cost_link);
+      continue;
+    }
     std::vector<Vec2> pts;
     for (int y = 0; y < part.rows; y += 3)
       for (int x = 0; x < part.cols; x += 3)
@@ -208,11 +231,20 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
       mb.push_back(pm.motion[t]);
     }
     const double apart = motion_disagreement(ma, mb, pts);
-    if (apart < o.min_apart_px) continue;
+    if (apart < o.min_apart_px) {
+      trace(o, "split: link %zu part at (%.0f, %.0f): moves with the link (%.1f px)", i, centre.x, centre.y, apart);
+      continue;
+    }
     const cv::Mat& new_part = part;
     const cv::Mat rest = pick_component(link.mask & ~new_part, nullptr);
     // The rest of the unassigned pseudo-link is dropped after, so its size does not matter.
-    if (cv::countNonZero(new_part) < min_area || (!pseudo && cv::countNonZero(rest) < min_area)) continue;
+    if (cv::countNonZero(new_part) < min_area || (!pseudo && cv::countNonZero(rest) < min_area)) {
+      trace(o, "split: link %zu part at (%.0f, %.0f): too small (%d px, rest %d)", i, centre.x, centre.y,
+            cv::countNonZero(new_part), cv::countNonZero(rest));
+      continue;
+    }
+    trace(o, "split: link %zu%s: part at (%.0f, %.0f) area %d, cost %.1f -> %.1f, apart %.1f px", i,
+          pseudo ? " (unassigned)" : "", centre.x, centre.y, cv::countNonZero(new_part), cost_link, cost_part, apart);
 
     // Both links with their final supports, their motions re-estimated from the ones
     // above (the pseudo-link of unassigned pixels only gives its pixels up).

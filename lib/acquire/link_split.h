@@ -13,6 +13,7 @@
 // explains them, smoothed so that untextured pixels follow their neighbours.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "acquire/links.h"
@@ -27,10 +28,12 @@ struct SplitOptions {
   double max_cost_ratio = 0.6;     // the part's own motion must cut its residual cost to this fraction
   double min_apart_px = 3.0;       // ... and carry it this far from where the link's motion does, somewhere
   double max_step_px = 15.0;       // a part's centre moves at most this far from frame to frame
+  double max_area_change = 3.0;    // ... and its area changes by at most this factor (a zoom of +-40%)
   int rounds = 3;                  // motion <-> support alternations per candidate part
   double min_gain = 0.5;           // gray levels per frame by which the part's motion must explain a pixel better
   int smooth_px = 11;              // box over which the per-pixel evidence is averaged when sharing pixels out
   int max_splits = 6;              // in all, a guard against runaway splitting of a noisy window
+  std::function<void(const char* line)> trace;  // why each candidate part was taken or not; may be empty
 };
 
 /// Splits the links of `links` (motions already estimated over the window) whose

@@ -86,6 +86,7 @@ int run_acquire(int argc, char** argv) {
   const int max_frames = static_cast<int>(args.integer("frames", 60, 3, 100000));
   const auto window = read_window(input, max_frames);
   if (args.has("no-split")) o.split.max_splits = 0;
+  if (args.flag("verbose")) o.trace = [](const char* line) { std::fprintf(stderr, "acquire: %s\n", line); };
   if (args.has("ref")) {
     o.reference = static_cast<int>(args.integer("ref", 0, 0, 1000000));
     if (o.reference >= window.size())
