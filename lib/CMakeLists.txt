@@ -21,6 +21,12 @@ add_library(marionette_model STATIC model/model.cpp model/model_io.cpp)
 target_link_libraries(marionette_model PUBLIC marionette_core PRIVATE nlohmann_json::nlohmann_json)
 mn_target_defaults(marionette_model)
 
+# lib/kernels: the fused warp/residual/Gauss-Newton/mean-field loops, Highway + scalar reference.
+add_library(marionette_kernels STATIC kernels/warp_kernels_reference.cpp kernels/warp_kernels_hwy.cpp)
+target_include_directories(marionette_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(marionette_kernels PUBLIC PkgConfig::HWY)
+mn_target_defaults(marionette_kernels)
+
 add_subdirectory(acquire)
 
 # lib/capi: the C boundary.

@@ -3,6 +3,6 @@
 add_library(marionette_acquire STATIC registration.cpp motion_hypotheses.cpp layers.cpp links.cpp link_split.cpp acquire.cpp)
 include(${CMAKE_CURRENT_LIST_DIR}/tracks_cluster.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/joints_tree.cmake)
-target_link_libraries(marionette_acquire PUBLIC marionette_core marionette_model
+target_link_libraries(marionette_acquire PUBLIC marionette_core marionette_model marionette_kernels
   opencv_core opencv_imgproc opencv_video PRIVATE Eigen3::Eigen)
 mn_target_defaults(marionette_acquire)

@@ -318,7 +318,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   if (split_nonrigid_links(w, ref, std::max(16, min_area), split, o.link_motion, unassigned, &r.links) > 0) {
     std::stable_sort(r.links.begin(), r.links.end(),
                      [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
-    merge_rigid_links(w.rgb[ref], o.rigid_merge_px, &r.links);
+    // A part split off (or adopted) may be a piece of a link EM did find, whose motion
+    // it shares up to the small part's less certain estimate.
+    merge_rigid_links(w.rgb[ref], o.split_merge_px, &r.links);
   }
   if (r.links.size() < 2)
     return fail(std::move(r), Failure::kNoRelativeMotion,

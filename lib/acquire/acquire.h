@@ -46,6 +46,7 @@ struct AcquireOptions {
   int hypothesis_span = 4;        // dense-flow hypotheses over [ref - span, ref + span]; 8 measured worse
   double min_link_area = 0.0015;  // smallest link, as a fraction of the image
   double rigid_merge_px = 1.0;    // links whose motions agree this well over the whole window are one
+  double split_merge_px = 2.5;    // ... and after the split stage, whose new parts have rougher motions
   FeatureOptions features;
   ClusterOptions clusters;
   HypothesisOptions hypotheses;

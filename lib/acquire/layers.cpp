@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "acquire/registration.h"
+#include "kernels/warp_kernels.h"
 
 namespace mn::acquire {
 namespace {
@@ -32,36 +33,30 @@ struct Level {
   std::vector<GradImage> frames;  // one per pass frame
 };
 
+kernels::PlaneF plane_of(const cv::Mat& m) {
+  return {m.ptr<float>(), m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step1())};
+}
+
+kernels::AffineF affine_f(const Affine2& m) {
+  return {static_cast<float>(m.a11), static_cast<float>(m.a12), static_cast<float>(m.a21),
+          static_cast<float>(m.a22), static_cast<float>(m.tx),  static_cast<float>(m.ty)};
+}
+
 // Residual log-likelihood sum_f log N(r_if; sigma_i) of Eq. 3 for every pixel of one
 // layer, with frames where the warped point leaves the image counted at the outlier
 // density so that leaving the frame favours no layer.
 void residual_loglik(const Level& lv, const std::vector<Affine2>& motion, double sigma, double outlier_log,
-                     cv::Mat* out, double* sq_sum, double* count) {
-  const double inv2s2 = 0.5 / (sigma * sigma);
-  const double log_norm = -0.5 * kLog2Pi - std::log(sigma);
+                     cv::Mat* out) {
+  const float inv2s2 = static_cast<float>(0.5 / (sigma * sigma));
+  const float log_norm = static_cast<float>(-0.5 * kLog2Pi - std::log(sigma));
   out->create(lv.h, lv.w, CV_32F);
   out->setTo(0);
   for (std::size_t f = 0; f < lv.frames.size(); ++f) {
-    const Affine2& m = motion[f];
-    const cv::Mat& img = lv.frames[f].image;
-    for (int y = 0; y < lv.h; ++y) {
-      const float* i0 = lv.ref.image.ptr<float>(y);
-      float* o = out->ptr<float>(y);
-      double px = m.a12 * y + m.tx, py = m.a22 * y + m.ty;  // walk the row incrementally
-      for (int x = 0; x < lv.w; ++x, px += m.a11, py += m.a21) {
-        float v;
-        if (sample_bilinear(img, px, py, &v)) {
-          const double r = i0[x] - v;
-          o[x] += static_cast<float>(log_norm - inv2s2 * r * r);
-          if (sq_sum) {
-            *sq_sum += r * r;
-            *count += 1;
-          }
-        } else {
-          o[x] += static_cast<float>(outlier_log);
-        }
-      }
-    }
+    const kernels::PlaneF frame = plane_of(lv.frames[f].image);
+    const kernels::AffineF m = affine_f(motion[f]);
+    for (int y = 0; y < lv.h; ++y)
+      kernels::gaussian_loglik_row(lv.ref.image.ptr<float>(y), y, lv.w, frame, m, log_norm, inv2s2,
+                                   static_cast<float>(outlier_log), out->ptr<float>(y));
   }
 }
 
@@ -93,29 +88,27 @@ void mean_field(const std::vector<cv::Mat>& loglik, int sweeps, double beta, std
   std::vector<cv::Mat> q(n), next(n);
   const bool warm = lambda->size() == loglik.size() && (*lambda)[0].size() == loglik[0].size();
   for (int k = 0; k < n; ++k) {
-    q[k] = warm ? (*lambda)[k].clone() : cv::Mat(h, w, CV_32F, cv::Scalar(1.0f / n));
+    q[k].create(h, w, CV_32F);  // one stride for every plane, as the kernel wants
+    if (warm)
+      (*lambda)[k].copyTo(q[k]);
+    else
+      q[k].setTo(1.0f / n);
     next[k].create(h, w, CV_32F);
   }
-  std::vector<double> a(n);
+  std::vector<cv::Mat> ll(n);
+  for (int k = 0; k < n; ++k) ll[k] = loglik[k].isContinuous() ? loglik[k] : loglik[k].clone();
+  std::vector<const float*> llp(n), qp(n);
+  std::vector<float*> np(n);
   for (int s = 0; s <= sweeps; ++s) {
-    const double b = s == 0 && !warm ? 0.0 : beta;  // the first sweep of a cold start is the likelihood alone
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        double best = -std::numeric_limits<double>::infinity();
-        for (int k = 0; k < n; ++k) {
-          const cv::Mat& qk = q[k];
-          double nb = 0.0;
-          if (x > 0) nb += qk.at<float>(y, x - 1);
-          if (x + 1 < w) nb += qk.at<float>(y, x + 1);
-          if (y > 0) nb += qk.at<float>(y - 1, x);
-          if (y + 1 < h) nb += qk.at<float>(y + 1, x);
-          a[k] = loglik[k].at<float>(y, x) + b * nb;
-          best = std::max(best, a[k]);
-        }
-        double z = 0.0;
-        for (int k = 0; k < n; ++k) z += (a[k] = std::exp(a[k] - best));
-        for (int k = 0; k < n; ++k) next[k].at<float>(y, x) = static_cast<float>(a[k] / z);
-      }
+    // The first sweep of a cold start is the likelihood alone.
+    const float b = static_cast<float>(s == 0 && !warm ? 0.0 : beta);
+    for (int k = 0; k < n; ++k) {
+      llp[k] = ll[k].ptr<float>();
+      qp[k] = q[k].ptr<float>();
+      np[k] = next[k].ptr<float>();
+    }
+    const kernels::LabelPlanes planes{llp.data(), qp.data(), np.data(), n, w, h, w};
+    for (int y = 0; y < h; ++y) kernels::mean_field_row(planes, y, b);
     std::swap(q, next);
   }
   *lambda = q;
@@ -188,7 +181,8 @@ std::vector<WeightedPixel> support_pixels(const Level& lv, const cv::Mat& lambda
 LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& frames,
                          const std::vector<std::vector<Affine2>>& init, const LayerOptions& o,
                          const std::vector<cv::Mat>* init_lambda) {
-  const int K = static_cast<int>(init.size());
+  // The mean-field kernel keeps a pixel's labels on the stack: at most kMaxLabels with the outliers.
+  const int K = std::min(static_cast<int>(init.size()), kernels::kMaxLabels - 1);
   const int F = static_cast<int>(frames.size());
   const int levels = std::max(1, o.levels);
 
@@ -208,7 +202,7 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
     }
   }
 
-  std::vector<std::vector<Affine2>> motion = init;  // level-0 coordinates throughout
+  std::vector<std::vector<Affine2>> motion(init.begin(), init.begin() + K);  // level-0 coordinates throughout
   std::vector<double> sigma(K, 8.0);
   std::vector<cv::Mat> lambda;  // K layers + outliers, at the current level
   if (init_lambda && static_cast<int>(init_lambda->size()) == K + 1)
@@ -234,11 +228,10 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
     bool have_models = false;
     auto e_step = [&]() {
       std::vector<cv::Mat> ll(K + 1);
-      std::vector<double> sq(K, 0.0), cnt(K, 0.0);
       for (int k = 0; k < K; ++k) {
         std::vector<Affine2> ml(F);
         for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
-        residual_loglik(L, ml, sigma[k], outlier_log, &ll[k], nullptr, nullptr);
+        residual_loglik(L, ml, sigma[k], outlier_log, &ll[k]);
         if (have_models)
           add_shape_color(L, models[k], o.use_shape ? o.shape_weight : 0.0, o.use_color ? o.color_weight : 0.0, &ll[k]);
       }
@@ -264,21 +257,23 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
       for (int k = 0; k < K; ++k) {
         std::vector<Affine2> ml(F);
         for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
+        // Weighted squared residuals over the pixels that carry the layer at all.
+        const auto px = support_pixels(L, lambda[k], 1e-3);
+        std::vector<float> xs, ys, vs, ws;
+        for (auto* v : {&xs, &ys, &vs, &ws}) v->reserve(px.size());
+        for (const WeightedPixel& p : px) {
+          xs.push_back(p.x);
+          ys.push_back(p.y);
+          vs.push_back(p.value);
+          ws.push_back(p.weight);
+        }
+        const kernels::Support support{xs.data(), ys.data(), vs.data(), ws.data(), xs.size()};
         double wsq = 0, wsum = 0;
-        for (int f = 0; f < F; ++f)
-          for (int y = 0; y < L.h; ++y) {
-            const float* lam = lambda[k].ptr<float>(y);
-            const float* i0 = L.ref.image.ptr<float>(y);
-            for (int x = 0; x < L.w; ++x) {
-              if (lam[x] < 1e-3) continue;
-              const Vec2 q = ml[f].apply({static_cast<double>(x), static_cast<double>(y)});
-              float v;
-              if (!sample_bilinear(L.frames[f].image, q.x, q.y, &v)) continue;
-              const double r = i0[x] - v;
-              wsq += lam[x] * r * r;
-              wsum += lam[x];
-            }
-          }
+        for (int f = 0; f < F; ++f) {
+          const kernels::CostSums c = kernels::huber_cost(support, plane_of(L.frames[f].image), affine_f(ml[f]), 1e30f);
+          wsq += c.sq;
+          wsum += c.weight;
+        }
         if (wsum > 8.0) sigma[k] = std::max(o.min_sigma, std::sqrt(wsq / wsum));
         models[k] = estimate_model(L, lambda[k], sigma[k], l, o);
       }

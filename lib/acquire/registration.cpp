@@ -6,6 +6,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "kernels/warp_kernels.h"
+
 namespace mn::acquire {
 
 GradImage make_grad_image(const cv::Mat& image32f) {
@@ -67,28 +69,29 @@ Affine2 affine_from_level(const Affine2& m, int level) {
 
 namespace {
 
-struct CostTerms {
-  double cost = 0.0, weight = 0.0, sq = 0.0, sq_weight = 0.0;
-};
-
-double huber(double r, double c) {
-  const double a = std::fabs(r);
-  return a <= c ? 0.5 * r * r : c * (a - 0.5 * c);
+kernels::PlaneF plane_of(const cv::Mat& m) {
+  return {m.ptr<float>(), m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step1())};
 }
 
-CostTerms evaluate(const std::vector<WeightedPixel>& px, const GradImage& f, const Affine2& m, double c) {
-  CostTerms t;
-  for (const auto& p : px) {
-    const Vec2 q = m.apply({p.x, p.y});
-    float v;
-    if (!sample_bilinear(f.image, q.x, q.y, &v)) continue;
-    const double r = p.value - v;
-    t.cost += p.weight * huber(r, c);
-    t.weight += p.weight;
-    t.sq += p.weight * r * r;
+kernels::AffineF affine_f(const Affine2& m) {
+  return {static_cast<float>(m.a11), static_cast<float>(m.a12), static_cast<float>(m.a21),
+          static_cast<float>(m.a22), static_cast<float>(m.tx),  static_cast<float>(m.ty)};
+}
+
+// The support as the parallel arrays the kernels read.
+struct SupportArrays {
+  std::vector<float> x, y, value, weight;
+  explicit SupportArrays(const std::vector<WeightedPixel>& px) {
+    for (auto* v : {&x, &y, &value, &weight}) v->reserve(px.size());
+    for (const auto& p : px) {
+      x.push_back(p.x);
+      y.push_back(p.y);
+      value.push_back(p.value);
+      weight.push_back(p.weight);
+    }
   }
-  return t;
-}
+  kernels::Support view() const { return {x.data(), y.data(), value.data(), weight.data(), x.size()}; }
+};
 
 Affine2 apply_step(const Affine2& m, const Eigen::Matrix<double, 6, 1>& d, double a) {
   return {m.a11 + a * d[0], m.a12 + a * d[1], m.a21 + a * d[2], m.a22 + a * d[3], m.tx + a * d[4], m.ty + a * d[5]};
@@ -107,34 +110,28 @@ RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, con
     cx += p.weight * p.x;
     cy += p.weight * p.y;
   }
-  if (pixels.empty() || total_weight <= 0.0) return res;
+  if (pixels.empty() || total_weight <= 0.0 || frame.width() < 2 || frame.height() < 2) return res;
   cx /= total_weight;
   cy /= total_weight;
   // The support's extent, to turn a parameter step into a displacement for the stop test.
   double radius = 1.0;
   for (const auto& p : pixels) radius = std::max(radius, std::hypot(p.x - cx, p.y - cy));
 
-  CostTerms cur = evaluate(pixels, frame, res.motion, o.huber_px);
+  const SupportArrays arrays(pixels);
+  const kernels::Support support = arrays.view();
+  const kernels::PlaneF image = plane_of(frame.image), gx = plane_of(frame.gx), gy = plane_of(frame.gy);
+  const float huber = static_cast<float>(o.huber_px);
+  kernels::CostSums cur = kernels::huber_cost(support, image, affine_f(res.motion), huber);
   for (int it = 0; it < o.iterations; ++it) {
-    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
     const Affine2& m = res.motion;
-    for (const auto& p : pixels) {
-      const Vec2 q = m.apply({p.x, p.y});
-      float v = 0.f, gx = 0.f, gy = 0.f;
-      if (!sample_bilinear(frame.image, q.x, q.y, &v)) continue;
-      sample_bilinear(frame.gx, q.x, q.y, &gx);
-      sample_bilinear(frame.gy, q.x, q.y, &gy);
-      const double r = p.value - v;
-      // IRLS weight of the Huber loss.
-      const double a = std::fabs(r);
-      const double w = p.weight * (a <= o.huber_px ? 1.0 : o.huber_px / a);
-      Eigen::Matrix<double, 6, 1> J;
-      J << gx * p.x, gx * p.y, gy * p.x, gy * p.y, gx, gy;
-      H.selfadjointView<Eigen::Lower>().rankUpdate(J, w);
-      g += w * r * J;
+    kernels::NormalEquations ne;
+    kernels::gauss_newton_sums(support, image, gx, gy, affine_f(m), huber, &ne);
+    Eigen::Matrix<double, 6, 6> H;
+    Eigen::Matrix<double, 6, 1> g;
+    for (int i = 0, k = 0; i < 6; ++i) {
+      for (int j = 0; j <= i; ++j, ++k) H(i, j) = H(j, i) = ne.h[k];
+      g[i] = ne.g[i];
     }
-    H = H.selfadjointView<Eigen::Lower>();
     for (int i = 0; i < 6; ++i) H(i, i) += o.damping * H(i, i) + 1e-9;
     const Eigen::Matrix<double, 6, 1> d = H.ldlt().solve(g);
     if (!d.allFinite()) break;
@@ -142,7 +139,7 @@ RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, con
     bool accepted = false;
     for (double step = 1.0; step >= 0.125; step *= 0.5) {
       const Affine2 cand = apply_step(m, d, step);
-      const CostTerms t = evaluate(pixels, frame, cand, o.huber_px);
+      const kernels::CostSums t = kernels::huber_cost(support, image, affine_f(cand), huber);
       // Compare mean costs over what stayed inside, guarding against steps that push the support out.
       if (t.weight >= 0.5 * cur.weight && t.cost / std::max(t.weight, 1e-12) < cur.cost / std::max(cur.weight, 1e-12)) {
         res.motion = cand;

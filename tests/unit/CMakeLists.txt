@@ -2,6 +2,7 @@
 mn_add_test(core_test unit
   SOURCES core/arena_test.cpp core/geometry_test.cpp core/image_test.cpp core/pixel_format_test.cpp
   LIBS marionette_core PkgConfig::HWY)
+mn_add_test(kernels_test unit SOURCES kernels/warp_kernels_test.cpp LIBS marionette_kernels)
 mn_add_test(model_test unit SOURCES model/model_io_test.cpp LIBS marionette_model)
 if(MARIONETTE_BUILD_TOOLS)
   mn_add_test(synth_test unit SOURCES synth/synth_test.cpp LIBS marionette_toolkit)

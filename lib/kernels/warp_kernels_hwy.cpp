@@ -1,0 +1,364 @@
+// SPDX-License-Identifier: Apache-2.0
+// The Highway versions of the warp kernels (see warp_kernels.h): hwy/foreach_target.h
+// compiles this file once per SIMD target and HWY_DYNAMIC_DISPATCH picks the best one
+// the CPU runs.
+//
+// Lanes are pixels. A lane samples by gathering its 2x2 neighbourhood; lanes outside
+// the frame read pixel (0, 0) and are masked out of every result. Tails (the last
+// partial vector of a row or a support) run through small stack buffers padded with
+// harmless values (weight 0), so no load or store touches memory past the caller's
+// arrays; mean_field_row's first and last pixel of a row use the scalar pixel code.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "kernels/warp_kernels.h"
+#include "kernels/warp_kernels_scalar.h"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "kernels/warp_kernels_hwy.cpp"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include "hwy/highway.h"
+// After highway.h, once per target (clang-format would sort it first).
+#include "hwy/contrib/math/math-inl.h"  // NOLINT
+
+HWY_BEFORE_NAMESPACE();
+namespace mn::kernels {
+namespace HWY_NAMESPACE {
+namespace {
+
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+using MF = hn::Mask<DF>;
+
+constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+
+// Where a vector of points falls in a plane: the 2x2 neighbourhood's top-left index,
+// the fractions, and which lanes are inside.
+struct Footprint {
+  VI index;
+  VF fx, fy;
+  MF inside;
+};
+
+HWY_INLINE Footprint Locate(const PlaneF& p, VF qx, VF qy) {
+  const DF df;
+  const DI di;
+  const VF zero = hn::Zero(df);
+  const MF inside = hn::And(hn::And(hn::Ge(qx, zero), hn::Ge(qy, zero)),
+                            hn::And(hn::Le(qx, hn::Set(df, static_cast<float>(p.width - 1))),
+                                    hn::Le(qy, hn::Set(df, static_cast<float>(p.height - 1)))));
+  // Outside lanes (NaN included) are moved to (0, 0) before the integer conversion.
+  qx = hn::IfThenElseZero(inside, qx);
+  qy = hn::IfThenElseZero(inside, qy);
+  const VI x0 = hn::Min(hn::ConvertTo(di, qx), hn::Set(di, p.width - 2));
+  const VI y0 = hn::Min(hn::ConvertTo(di, qy), hn::Set(di, p.height - 2));
+  Footprint f;
+  f.fx = hn::Sub(qx, hn::ConvertTo(df, x0));
+  f.fy = hn::Sub(qy, hn::ConvertTo(df, y0));
+  f.index = hn::Add(hn::Mul(y0, hn::Set(di, static_cast<std::int32_t>(p.stride))), x0);
+  f.inside = inside;
+  return f;
+}
+
+HWY_INLINE VF Sample(const PlaneF& p, const Footprint& f) {
+  const DF df;
+  const float* r0 = p.data;
+  const float* r1 = p.data + p.stride;
+  const VF v00 = hn::GatherIndex(df, r0, f.index), v01 = hn::GatherIndex(df, r0 + 1, f.index);
+  const VF v10 = hn::GatherIndex(df, r1, f.index), v11 = hn::GatherIndex(df, r1 + 1, f.index);
+  const VF top = hn::MulAdd(f.fx, hn::Sub(v01, v00), v00);
+  const VF bottom = hn::MulAdd(f.fx, hn::Sub(v11, v10), v10);
+  return hn::MulAdd(f.fy, hn::Sub(bottom, top), top);
+}
+
+// ------------------------------------------------------------------ E-step residual term
+
+HWY_INLINE void LoglikBlock(const float* ref, float x0, float cx, float cy, const PlaneF& frame, const AffineF& m,
+                            float log_norm, float inv2s2, float outlier_log, float* out) {
+  const DF df;
+  const VF x = hn::Add(hn::Iota(df, 0.0f), hn::Set(df, x0));
+  const VF qx = hn::MulAdd(hn::Set(df, m.a11), x, hn::Set(df, cx));
+  const VF qy = hn::MulAdd(hn::Set(df, m.a21), x, hn::Set(df, cy));
+  const Footprint f = Locate(frame, qx, qy);
+  const VF r = hn::Sub(hn::LoadU(df, ref), Sample(frame, f));
+  const VF ll = hn::NegMulAdd(hn::Set(df, inv2s2), hn::Mul(r, r), hn::Set(df, log_norm));
+  const VF add = hn::IfThenElse(f.inside, ll, hn::Set(df, outlier_log));
+  hn::StoreU(hn::Add(hn::LoadU(df, out), add), df, out);
+}
+
+void GaussianLoglikRow(const float* ref_row, int y, int width, const PlaneF& frame, const AffineF& m, float log_norm,
+                       float inv2s2, float outlier_log, float* out) {
+  const DF df;
+  const int n = static_cast<int>(hn::Lanes(df));
+  // The same constant terms as the reference: a12 y + tx, a22 y + ty.
+  const float cx = m.a12 * static_cast<float>(y) + m.tx, cy = m.a22 * static_cast<float>(y) + m.ty;
+  int x = 0;
+  for (; x + n <= width; x += n)
+    LoglikBlock(ref_row + x, static_cast<float>(x), cx, cy, frame, m, log_norm, inv2s2, outlier_log, out + x);
+  if (x < width) {
+    HWY_ALIGN float ref_tail[kMaxLanes] = {}, out_tail[kMaxLanes] = {};
+    const std::size_t rest = static_cast<std::size_t>(width - x);
+    std::memcpy(ref_tail, ref_row + x, rest * sizeof(float));
+    std::memcpy(out_tail, out + x, rest * sizeof(float));
+    LoglikBlock(ref_tail, static_cast<float>(x), cx, cy, frame, m, log_norm, inv2s2, outlier_log, out_tail);
+    std::memcpy(out + x, out_tail, rest * sizeof(float));
+  }
+}
+
+// ------------------------------------------------------------------ sums over a support
+
+// A support's last partial vector, padded with weight-0 pixels at (0, 0).
+struct Tail {
+  HWY_ALIGN float x[kMaxLanes] = {}, y[kMaxLanes] = {}, value[kMaxLanes] = {}, weight[kMaxLanes] = {};
+  Tail(const Support& s, std::size_t i) {
+    const std::size_t rest = s.n - i;
+    std::memcpy(x, s.x + i, rest * sizeof(float));
+    std::memcpy(y, s.y + i, rest * sizeof(float));
+    std::memcpy(value, s.value + i, rest * sizeof(float));
+    std::memcpy(weight, s.weight + i, rest * sizeof(float));
+  }
+};
+
+// Float partial sums are flushed into double totals every kFlushVectors vectors to keep
+// their precision over supports of many thousand pixels.
+constexpr std::size_t kFlushVectors = 64;
+
+HWY_INLINE double Total(VF v) { return static_cast<double>(hn::GetLane(hn::SumOfLanes(DF(), v))); }
+
+HWY_INLINE void Warp(const AffineF& m, VF x, VF y, VF* qx, VF* qy) {
+  const DF df;
+  *qx = hn::MulAdd(hn::Set(df, m.a11), x, hn::MulAdd(hn::Set(df, m.a12), y, hn::Set(df, m.tx)));
+  *qy = hn::MulAdd(hn::Set(df, m.a21), x, hn::MulAdd(hn::Set(df, m.a22), y, hn::Set(df, m.ty)));
+}
+
+// (Accumulators are passed by reference, not kept in a struct: SVE vectors cannot be members.)
+HWY_INLINE void HuberStep(const PlaneF& frame, const AffineF& m, float c, VF x, VF y, VF value, VF w, VF& cost,
+                          VF& weight, VF& sq) {
+  const DF df;
+  VF qx, qy;
+  Warp(m, x, y, &qx, &qy);
+  const Footprint f = Locate(frame, qx, qy);
+  const VF r = hn::Sub(value, Sample(frame, f));
+  const VF a = hn::Abs(r);
+  const VF vc = hn::Set(df, c);
+  const VF quad = hn::Mul(hn::Set(df, 0.5f), hn::Mul(r, r));
+  const VF lin = hn::Mul(vc, hn::NegMulAdd(hn::Set(df, 0.5f), vc, a));
+  const VF wi = hn::IfThenElseZero(f.inside, w);
+  cost = hn::MulAdd(wi, hn::IfThenElse(hn::Le(a, vc), quad, lin), cost);
+  weight = hn::Add(weight, wi);
+  sq = hn::MulAdd(wi, hn::Mul(r, r), sq);
+}
+
+CostSums HuberCost(const Support& s, const PlaneF& frame, const AffineF& m, float c) {
+  const DF df;
+  const std::size_t n = hn::Lanes(df);
+  CostSums total;
+  VF cost = hn::Zero(df), weight = hn::Zero(df), sq = hn::Zero(df);
+  auto flush = [&total](VF& a, VF& b, VF& d) {
+    total.cost += Total(a);
+    total.weight += Total(b);
+    total.sq += Total(d);
+    a = b = d = hn::Zero(DF());
+  };
+  std::size_t i = 0, since_flush = 0;
+  for (; i + n <= s.n; i += n) {
+    HuberStep(frame, m, c, hn::LoadU(df, s.x + i), hn::LoadU(df, s.y + i), hn::LoadU(df, s.value + i),
+              hn::LoadU(df, s.weight + i), cost, weight, sq);
+    if (++since_flush == kFlushVectors) {
+      flush(cost, weight, sq);
+      since_flush = 0;
+    }
+  }
+  if (i < s.n) {
+    const Tail t(s, i);
+    HuberStep(frame, m, c, hn::Load(df, t.x), hn::Load(df, t.y), hn::Load(df, t.value), hn::Load(df, t.weight), cost,
+              weight, sq);
+  }
+  flush(cost, weight, sq);
+  return total;
+}
+
+// Adds w * a * b to the partial sum k (kept in memory, one vector per sum).
+HWY_INLINE void Accumulate(float* partial, int k, VF wa, VF b) {
+  const DF df;
+  float* acc = partial + k * hn::Lanes(df);
+  hn::Store(hn::MulAdd(wa, b, hn::Load(df, acc)), df, acc);
+}
+
+HWY_INLINE void NormalStep(const PlaneF& image, const PlaneF& gx, const PlaneF& gy, const AffineF& m, float c, VF x,
+                           VF y, VF value, VF w, float* partial) {
+  const DF df;
+  VF qx, qy;
+  Warp(m, x, y, &qx, &qy);
+  const Footprint f = Locate(image, qx, qy);
+  const VF r = hn::Sub(value, Sample(image, f));
+  const VF dx = Sample(gx, f), dy = Sample(gy, f);
+  const VF a = hn::Abs(r);
+  const VF vc = hn::Set(df, c);
+  // min(1, c / |r|), never dividing by zero.
+  const VF irls = hn::IfThenElse(hn::Le(a, vc), hn::Set(df, 1.0f), hn::Div(vc, hn::Max(a, vc)));
+  const VF wi = hn::IfThenElseZero(f.inside, hn::Mul(w, irls));
+  // Outside lanes may hold any coordinate (NaN too): zeroed, so that 0 weight stays 0.
+  x = hn::IfThenElseZero(f.inside, x);
+  y = hn::IfThenElseZero(f.inside, y);
+  // J = (dx x, dx y, dy x, dy y, dx, dy); H's lower triangle row by row, then g.
+  const VF j0 = hn::Mul(dx, x), j1 = hn::Mul(dx, y), j2 = hn::Mul(dy, x), j3 = hn::Mul(dy, y);
+  const VF w0 = hn::Mul(wi, j0), w1 = hn::Mul(wi, j1), w2 = hn::Mul(wi, j2), w3 = hn::Mul(wi, j3);
+  const VF w4 = hn::Mul(wi, dx), w5 = hn::Mul(wi, dy);
+  Accumulate(partial, 0, w0, j0);
+  Accumulate(partial, 1, w1, j0);
+  Accumulate(partial, 2, w1, j1);
+  Accumulate(partial, 3, w2, j0);
+  Accumulate(partial, 4, w2, j1);
+  Accumulate(partial, 5, w2, j2);
+  Accumulate(partial, 6, w3, j0);
+  Accumulate(partial, 7, w3, j1);
+  Accumulate(partial, 8, w3, j2);
+  Accumulate(partial, 9, w3, j3);
+  Accumulate(partial, 10, w4, j0);
+  Accumulate(partial, 11, w4, j1);
+  Accumulate(partial, 12, w4, j2);
+  Accumulate(partial, 13, w4, j3);
+  Accumulate(partial, 14, w4, dx);
+  Accumulate(partial, 15, w5, j0);
+  Accumulate(partial, 16, w5, j1);
+  Accumulate(partial, 17, w5, j2);
+  Accumulate(partial, 18, w5, j3);
+  Accumulate(partial, 19, w5, dx);
+  Accumulate(partial, 20, w5, dy);
+  Accumulate(partial, 21, w0, r);
+  Accumulate(partial, 22, w1, r);
+  Accumulate(partial, 23, w2, r);
+  Accumulate(partial, 24, w3, r);
+  Accumulate(partial, 25, w4, r);
+  Accumulate(partial, 26, w5, r);
+}
+
+void GaussNewtonSums(const Support& s, const PlaneF& image, const PlaneF& gx, const PlaneF& gy, const AffineF& m,
+                     float c, NormalEquations* out) {
+  const DF df;
+  const std::size_t n = hn::Lanes(df);
+  *out = NormalEquations{};
+  HWY_ALIGN float partial[27 * kMaxLanes] = {};
+  auto flush = [&]() {
+    for (int k = 0; k < 21; ++k) out->h[k] += Total(hn::Load(df, partial + k * n));
+    for (int k = 0; k < 6; ++k) out->g[k] += Total(hn::Load(df, partial + (21 + k) * n));
+    std::fill(partial, partial + 27 * n, 0.0f);
+  };
+  std::size_t i = 0, since_flush = 0;
+  for (; i + n <= s.n; i += n) {
+    NormalStep(image, gx, gy, m, c, hn::LoadU(df, s.x + i), hn::LoadU(df, s.y + i), hn::LoadU(df, s.value + i),
+               hn::LoadU(df, s.weight + i), partial);
+    if (++since_flush == kFlushVectors) {
+      flush();
+      since_flush = 0;
+    }
+  }
+  if (i < s.n) {
+    const Tail t(s, i);
+    NormalStep(image, gx, gy, m, c, hn::Load(df, t.x), hn::Load(df, t.y), hn::Load(df, t.value), hn::Load(df, t.weight),
+               partial);
+  }
+  flush();
+}
+
+// ------------------------------------------------------------------ mean field
+
+void MeanFieldRow(const LabelPlanes& p, int y, float beta) {
+  const DF df;
+  const int n = static_cast<int>(hn::Lanes(df));
+  const int w = p.width;
+  if (w < n + 2 || p.labels > kMaxLabels) {
+    for (int x = 0; x < w; ++x) scalar::mean_field_pixel(p, y, x, beta);
+    return;
+  }
+  const bool up = y > 0, down = y + 1 < p.height;
+  const std::ptrdiff_t row = y * p.stride;
+  const VF vbeta = hn::Set(df, beta);
+  HWY_ALIGN float a[kMaxLabels * kMaxLanes];
+  scalar::mean_field_pixel(p, y, 0, beta);
+  int x = 1;
+  // Interior blocks: both horizontal neighbours exist; the last one is shifted left to
+  // end at w - 2 so that no lane reads past the row (overlapping lanes are recomputed
+  // from the same inputs, since next_k is a separate plane).
+  for (;;) {
+    const int bx = std::min(x, w - 1 - n);
+    VF best = hn::Set(df, -HUGE_VALF);
+    for (int k = 0; k < p.labels; ++k) {
+      const float* q = p.q[k] + row + bx;
+      VF nb = hn::Add(hn::LoadU(df, q - 1), hn::LoadU(df, q + 1));
+      if (up) nb = hn::Add(nb, hn::LoadU(df, q - p.stride));
+      if (down) nb = hn::Add(nb, hn::LoadU(df, q + p.stride));
+      const VF ak = hn::MulAdd(vbeta, nb, hn::LoadU(df, p.loglik[k] + row + bx));
+      hn::Store(ak, df, a + k * n);
+      best = hn::Max(best, ak);
+    }
+    VF z = hn::Zero(df);
+    for (int k = 0; k < p.labels; ++k) {
+      const VF e = hn::Exp(df, hn::Sub(hn::Load(df, a + k * n), best));
+      hn::Store(e, df, a + k * n);
+      z = hn::Add(z, e);
+    }
+    for (int k = 0; k < p.labels; ++k) hn::StoreU(hn::Div(hn::Load(df, a + k * n), z), df, p.next[k] + row + bx);
+    if (bx + n >= w - 1) break;
+    x = bx + n;
+  }
+  scalar::mean_field_pixel(p, y, w - 1, beta);
+}
+
+std::int64_t CompiledTarget() { return HWY_TARGET; }
+
+}  // namespace
+}  // namespace HWY_NAMESPACE
+}  // namespace mn::kernels
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace mn::kernels {
+
+HWY_EXPORT(GaussianLoglikRow);
+HWY_EXPORT(HuberCost);
+HWY_EXPORT(GaussNewtonSums);
+HWY_EXPORT(MeanFieldRow);
+HWY_EXPORT(CompiledTarget);
+
+namespace {
+// Gathers index with 32-bit offsets: planes too large for that use the reference.
+bool gather_ok(const PlaneF& p) {
+  return p.width >= 2 && p.height >= 2 && p.stride * static_cast<std::ptrdiff_t>(p.height) < (1LL << 31) - 1;
+}
+}  // namespace
+
+void gaussian_loglik_row(const float* ref_row, int y, int width, const PlaneF& frame, const AffineF& m, float log_norm,
+                         float inv_two_sigma2, float outlier_log, float* out) {
+  if (!gather_ok(frame))
+    return gaussian_loglik_row_reference(ref_row, y, width, frame, m, log_norm, inv_two_sigma2, outlier_log, out);
+  HWY_DYNAMIC_DISPATCH(GaussianLoglikRow)(ref_row, y, width, frame, m, log_norm, inv_two_sigma2, outlier_log, out);
+}
+
+CostSums huber_cost(const Support& s, const PlaneF& frame, const AffineF& m, float c) {
+  if (!gather_ok(frame)) return huber_cost_reference(s, frame, m, c);
+  return HWY_DYNAMIC_DISPATCH(HuberCost)(s, frame, m, c);
+}
+
+void gauss_newton_sums(const Support& s, const PlaneF& image, const PlaneF& gx, const PlaneF& gy, const AffineF& m,
+                       float c, NormalEquations* out) {
+  const bool same_layout = gx.stride == image.stride && gy.stride == image.stride && gx.width == image.width &&
+                           gy.width == image.width && gx.height == image.height && gy.height == image.height;
+  if (!gather_ok(image) || !same_layout) return gauss_newton_sums_reference(s, image, gx, gy, m, c, out);
+  HWY_DYNAMIC_DISPATCH(GaussNewtonSums)(s, image, gx, gy, m, c, out);
+}
+
+void mean_field_row(const LabelPlanes& p, int y, float beta) { HWY_DYNAMIC_DISPATCH(MeanFieldRow)(p, y, beta); }
+
+std::int64_t warp_kernels_target() { return HWY_DYNAMIC_DISPATCH(CompiledTarget)(); }
+
+}  // namespace mn::kernels
+#endif  // HWY_ONCE

@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: Apache-2.0
+// Every compiled Highway target of the warp kernels against their scalar reference:
+// odd sizes and tails, unaligned starts, padded strides, points on and past the image
+// edges, NaN coordinates; plus closed-form checks of the reference itself.
+#include "kernels/warp_kernels.h"
+
+#include <gtest/gtest.h>
+#include <hwy/targets.h>
+#include <hwy/tests/hwy_gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace mn::kernels {
+namespace {
+
+// A float image with `pad` floats after each row and an unaligned start.
+struct Image {
+  std::vector<float> store;
+  PlaneF plane;
+  Image(int w, int h, int pad, std::uint32_t seed) : store(static_cast<std::size_t>((w + pad) * h + 1)) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(0.0f, 255.0f);
+    for (float& v : store) v = u(rng);
+    plane = {store.data() + 1, w, h, w + pad};
+  }
+};
+
+// Support points spread over and beyond the image (about a fifth land outside).
+struct Points {
+  std::vector<float> x, y, value, weight;
+  Support support(std::size_t offset) const {
+    return {x.data() + offset, y.data() + offset, value.data() + offset, weight.data() + offset, x.size() - offset};
+  }
+};
+Points MakePoints(std::size_t n, int w, int h, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> ux(-0.1f * w, 1.1f * w), uy(-0.1f * h, 1.1f * h), u(0.0f, 255.0f),
+      uw(0.0f, 1.0f);
+  Points p;
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x.push_back(ux(rng));
+    p.y.push_back(uy(rng));
+    p.value.push_back(u(rng));
+    p.weight.push_back(uw(rng));
+  }
+  if (n > 3) {  // exact edges and a NaN
+    p.x[0] = static_cast<float>(w - 1);
+    p.y[0] = static_cast<float>(h - 1);
+    p.x[1] = 0.0f;
+    p.y[1] = 0.0f;
+    p.x[2] = NAN;
+  }
+  return p;
+}
+
+const AffineF kMotion{1.02f, -0.05f, 0.04f, 0.97f, 3.3f, -2.1f};
+
+double Rel(double a, double b) { return std::fabs(a - b) / std::max(1.0, std::max(std::fabs(a), std::fabs(b))); }
+
+class WarpKernels : public hwy::TestWithParamTarget {};
+HWY_TARGET_INSTANTIATE_TEST_SUITE_P(WarpKernels);
+
+TEST_P(WarpKernels, DispatchesToTheTargetUnderTest) { EXPECT_EQ(warp_kernels_target(), GetParam()); }
+
+TEST_P(WarpKernels, LoglikRowMatchesReference) {
+  for (int w : {2, 3, 7, 15, 16, 17, 31, 33, 64, 65, 641})
+    for (int h : {2, 5}) {
+      const Image frame(w, h, 3, 11 + w);
+      const Image ref(w + 2, 1, 0, 29 + w);
+      for (int offset : {0, 1}) {
+        std::vector<float> out_simd(w + 2, 1.5f), out_ref(w + 2, 1.5f);
+        const int width = w - offset;
+        gaussian_loglik_row(ref.plane.data + offset, 1, width, frame.plane, kMotion, -2.5f, 0.01f, -5.5f,
+                            out_simd.data() + offset);
+        gaussian_loglik_row_reference(ref.plane.data + offset, 1, width, frame.plane, kMotion, -2.5f, 0.01f, -5.5f,
+                                      out_ref.data() + offset);
+        for (int x = 0; x < w + 2; ++x)
+          ASSERT_NEAR(out_simd[x], out_ref[x], 2e-3f * std::max(1.0f, std::fabs(out_ref[x])))
+              << "w " << w << " h " << h << " offset " << offset << " x " << x;
+      }
+    }
+}
+
+TEST_P(WarpKernels, HuberCostMatchesReference) {
+  for (std::size_t n : {1, 3, 7, 8, 9, 17, 100, 5000, 20001})
+    for (std::size_t offset : {0, 1}) {
+      if (offset >= n) continue;
+      const Image frame(37, 23, 5, 7);
+      const Points p = MakePoints(n, 37, 23, 3 + static_cast<std::uint32_t>(n));
+      const CostSums a = huber_cost(p.support(offset), frame.plane, kMotion, 6.0f);
+      const CostSums b = huber_cost_reference(p.support(offset), frame.plane, kMotion, 6.0f);
+      EXPECT_LT(Rel(a.cost, b.cost), 1e-4) << n;
+      EXPECT_LT(Rel(a.weight, b.weight), 1e-5) << n;
+      EXPECT_LT(Rel(a.sq, b.sq), 1e-4) << n;
+    }
+}
+
+TEST_P(WarpKernels, GaussNewtonSumsMatchReference) {
+  for (std::size_t n : {1, 5, 8, 16, 33, 4097, 12000})
+    for (std::size_t offset : {0, 3}) {
+      if (offset >= n) continue;
+      const Image image(41, 29, 2, 1), gx(41, 29, 2, 2), gy(41, 29, 2, 3);
+      const Points p = MakePoints(n, 41, 29, 17 + static_cast<std::uint32_t>(n));
+      NormalEquations a, b;
+      gauss_newton_sums(p.support(offset), image.plane, gx.plane, gy.plane, kMotion, 6.0f, &a);
+      gauss_newton_sums_reference(p.support(offset), image.plane, gx.plane, gy.plane, kMotion, 6.0f, &b);
+      // Relative to the largest entry: sums of mixed signs may cancel to near zero.
+      double scale = 1.0;
+      for (double v : b.h) scale = std::max(scale, std::fabs(v));
+      for (int k = 0; k < 21; ++k) EXPECT_LT(std::fabs(a.h[k] - b.h[k]) / scale, 1e-5) << "n " << n << " h" << k;
+      double gscale = 1.0;
+      for (double v : b.g) gscale = std::max(gscale, std::fabs(v));
+      for (int k = 0; k < 6; ++k) EXPECT_LT(std::fabs(a.g[k] - b.g[k]) / gscale, 1e-5) << "n " << n << " g" << k;
+    }
+}
+
+TEST_P(WarpKernels, MeanFieldRowMatchesReference) {
+  for (int labels : {2, 5, 13})
+    for (int w : {3, 9, 17, 18, 19, 40, 161}) {
+      const int h = 4;
+      const int stride = w + 3;
+      std::mt19937 rng(labels * 100 + w);
+      std::uniform_real_distribution<float> ll(-40.0f, 0.0f), q(0.0f, 1.0f);
+      std::vector<std::vector<float>> lls(labels), qs(labels), a(labels), b(labels);
+      std::vector<const float*> llp, qp;
+      std::vector<float*> ap, bp;
+      for (int k = 0; k < labels; ++k) {
+        lls[k].resize(stride * h);
+        qs[k].resize(stride * h);
+        for (float& v : lls[k]) v = ll(rng);
+        for (float& v : qs[k]) v = q(rng);
+        a[k].assign(stride * h, -1.0f);
+        b[k].assign(stride * h, -1.0f);
+        llp.push_back(lls[k].data());
+        qp.push_back(qs[k].data());
+        ap.push_back(a[k].data());
+        bp.push_back(b[k].data());
+      }
+      for (int y = 0; y < h; ++y) {
+        mean_field_row({llp.data(), qp.data(), ap.data(), labels, w, h, stride}, y, 1.2f);
+        mean_field_row_reference({llp.data(), qp.data(), bp.data(), labels, w, h, stride}, y, 1.2f);
+      }
+      for (int k = 0; k < labels; ++k)
+        for (int i = 0; i < stride * h; ++i)
+          ASSERT_NEAR(a[k][i], b[k][i], 2e-6f) << "labels " << labels << " w " << w << " k " << k << " i " << i;
+    }
+}
+
+// ------------------------------------------------------------------ the reference itself
+
+TEST(WarpKernelsReference, SamplesALinearRampExactly) {
+  // I(x, y) = 2x + 3y: bilinear sampling reproduces it anywhere inside, edges included.
+  std::vector<float> img(6 * 4);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 6; ++x) img[y * 6 + x] = 2.0f * x + 3.0f * y;
+  const PlaneF p{img.data(), 6, 4, 6};
+  const float xs[] = {0.0f, 2.25f, 5.0f, 4.5f}, ys[] = {0.0f, 1.5f, 3.0f, 0.75f};
+  const float vals[] = {0, 0, 0, 0}, wts[] = {1, 1, 1, 1};
+  const CostSums s = huber_cost_reference({xs, ys, vals, wts, 4}, p, AffineF{}, 1e9f);
+  double expect = 0;
+  for (int i = 0; i < 4; ++i) expect += std::pow(2.0 * xs[i] + 3.0 * ys[i], 2);
+  EXPECT_NEAR(s.sq, expect, 1e-3);
+  EXPECT_DOUBLE_EQ(s.weight, 4.0);
+  // Just outside the last column: not sampled.
+  const float out_x[] = {5.001f}, out_y[] = {1.0f};
+  EXPECT_EQ(huber_cost_reference({out_x, out_y, vals, wts, 1}, p, AffineF{}, 1.0f).weight, 0.0);
+}
+
+TEST(WarpKernelsReference, GaussNewtonOfATranslationIsTheGradientOuterProduct) {
+  // Constant gradients (gx, gy) = (1, 2) and identity warp: H's translation block is
+  // sum w (1, 2)(1, 2)^T and g's is sum w r (1, 2).
+  std::vector<float> img(8 * 8, 10.0f), gx(8 * 8, 1.0f), gy(8 * 8, 2.0f);
+  const PlaneF pi{img.data(), 8, 8, 8}, px{gx.data(), 8, 8, 8}, py{gy.data(), 8, 8, 8};
+  const float xs[] = {1, 2, 3}, ys[] = {1, 1, 4}, vals[] = {12, 11, 10}, wts[] = {1, 0.5f, 2};
+  NormalEquations ne;
+  gauss_newton_sums_reference({xs, ys, vals, wts, 3}, pi, px, py, AffineF{}, 100.0f, &ne);
+  EXPECT_NEAR(ne.h[14], 3.5, 1e-6);       // (4, 4): sum w gx gx
+  EXPECT_NEAR(ne.h[19], 7.0, 1e-6);       // (5, 4): sum w gy gx
+  EXPECT_NEAR(ne.h[20], 14.0, 1e-6);      // (5, 5): sum w gy gy
+  EXPECT_NEAR(ne.g[4], 2.0 + 0.5, 1e-6);  // sum w r gx: r = 2, 1, 0
+  EXPECT_NEAR(ne.g[5], 2 * 2.5, 1e-6);
+}
+
+TEST(WarpKernelsTargets, CompiledAndExercised) {
+  std::string compiled, exercised;
+  for (std::int64_t bits = HWY_TARGETS; bits != 0; bits &= bits - 1)
+    compiled += std::string(" ") + hwy::TargetName(bits & -bits);
+  for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) exercised += std::string(" ") + hwy::TargetName(t);
+  RecordProperty("compiled", compiled);
+  RecordProperty("exercised", exercised);
+  EXPECT_FALSE(exercised.empty());
+}
+
+}  // namespace
+}  // namespace mn::kernels
