@@ -81,37 +81,38 @@ void add_shape_color(const Level& lv, const LayerModel& m, double shape_w, doubl
 }
 
 // Mean-field E-step: lambda_k(x) proportional to L_k(x) exp(beta * sum of the
-// neighbours' lambda_k), iterated (the MRF prior of [5]).
-void mean_field(const std::vector<cv::Mat>& loglik, int sweeps, double beta, std::vector<cv::Mat>* lambda) {
+// neighbours' lambda_k), iterated (the MRF prior of [5]). `scratch` holds the next
+// sweep's planes and is kept by the caller, so that no sweep allocates.
+void mean_field(const std::vector<cv::Mat>& loglik, int sweeps, double beta, std::vector<cv::Mat>* lambda,
+                std::vector<cv::Mat>* scratch) {
   const int n = static_cast<int>(loglik.size());
   const int h = loglik[0].rows, w = loglik[0].cols;
-  std::vector<cv::Mat> q(n), next(n);
   const bool warm = lambda->size() == loglik.size() && (*lambda)[0].size() == loglik[0].size();
+  if (!warm) lambda->assign(n, cv::Mat());
+  scratch->resize(n);
+  // One continuous layout for every plane, as the kernel wants.
   for (int k = 0; k < n; ++k) {
-    q[k].create(h, w, CV_32F);  // one stride for every plane, as the kernel wants
-    if (warm)
-      (*lambda)[k].copyTo(q[k]);
-    else
-      q[k].setTo(1.0f / n);
-    next[k].create(h, w, CV_32F);
+    cv::Mat& q = (*lambda)[k];
+    if (!warm)
+      q = cv::Mat(h, w, CV_32F, cv::Scalar(1.0f / n));
+    else if (!q.isContinuous())
+      q = q.clone();
+    (*scratch)[k].create(h, w, CV_32F);
   }
-  std::vector<cv::Mat> ll(n);
-  for (int k = 0; k < n; ++k) ll[k] = loglik[k].isContinuous() ? loglik[k] : loglik[k].clone();
   std::vector<const float*> llp(n), qp(n);
   std::vector<float*> np(n);
+  for (int k = 0; k < n; ++k) llp[k] = loglik[k].ptr<float>();
   for (int s = 0; s <= sweeps; ++s) {
     // The first sweep of a cold start is the likelihood alone.
     const float b = static_cast<float>(s == 0 && !warm ? 0.0 : beta);
     for (int k = 0; k < n; ++k) {
-      llp[k] = ll[k].ptr<float>();
-      qp[k] = q[k].ptr<float>();
-      np[k] = next[k].ptr<float>();
+      qp[k] = (*lambda)[k].ptr<float>();
+      np[k] = (*scratch)[k].ptr<float>();
     }
     const kernels::LabelPlanes planes{llp.data(), qp.data(), np.data(), n, w, h, w};
     for (int y = 0; y < h; ++y) kernels::mean_field_row(planes, y, b);
-    std::swap(q, next);
+    std::swap(*lambda, *scratch);
   }
-  *lambda = q;
 }
 
 // Psi of Eq. 7 from the current posteriors (shape and colour moments, weighted by lambda).
@@ -165,15 +166,15 @@ LayerModel estimate_model(const Level& lv, const cv::Mat& lambda, double sigma, 
   return m;
 }
 
-std::vector<WeightedPixel> support_pixels(const Level& lv, const cv::Mat& lambda, double min_weight) {
-  std::vector<WeightedPixel> px;
+// The pixels whose posterior is at least min_weight, into `px` (whose storage is reused).
+void support_pixels(const Level& lv, const cv::Mat& lambda, double min_weight, PixelArrays* px) {
+  px->clear();
   for (int y = 0; y < lv.h; ++y) {
     const float* l = lambda.ptr<float>(y);
     const float* i0 = lv.ref.image.ptr<float>(y);
     for (int x = 0; x < lv.w; ++x)
-      if (l[x] >= min_weight) px.push_back({static_cast<float>(x), static_cast<float>(y), i0[x], l[x]});
+      if (l[x] >= min_weight) px->push(static_cast<float>(x), static_cast<float>(y), i0[x], l[x]);
   }
-  return px;
 }
 
 }  // namespace
@@ -226,8 +227,10 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
       }
     std::vector<LayerModel> models(K);
     bool have_models = false;
+    std::vector<cv::Mat> ll, scratch;  // reused by every E-step of this level
+    PixelArrays px;                    // and by every layer's M-step
     auto e_step = [&]() {
-      std::vector<cv::Mat> ll(K + 1);
+      ll.resize(K + 1);
       for (int k = 0; k < K; ++k) {
         std::vector<Affine2> ml(F);
         for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
@@ -238,18 +241,19 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
       double out = F * outlier_log;
       if (have_models && o.use_shape) out += -o.shape_weight * std::log(static_cast<double>(L.w) * L.h);
       if (have_models && o.use_color) out += -o.color_weight * 3.0 * std::log(256.0);
-      ll[K] = cv::Mat(L.h, L.w, CV_32F, cv::Scalar(static_cast<float>(out)));
-      mean_field(ll, o.mrf_iterations, o.mrf_beta, &lambda);
+      ll[K].create(L.h, L.w, CV_32F);
+      ll[K].setTo(static_cast<float>(out));
+      mean_field(ll, o.mrf_iterations, o.mrf_beta, &lambda, &scratch);
     };
     if (lambda.empty()) e_step();
     const int iters = l < static_cast<int>(o.iterations.size()) ? o.iterations[l] : o.iterations.back();
     for (int it = 0; it < iters; ++it) {
       // M-step (Eq. 10): every layer and frame registered independently.
       for (int k = 0; k < K; ++k) {
-        const auto px = support_pixels(L, lambda[k], o.min_weight);
+        support_pixels(L, lambda[k], o.min_weight, &px);
         if (px.size() < 12) continue;
         for (int f = 0; f < F; ++f) {
-          const RegistrationResult r = register_affine(px, L.frames[f], affine_to_level(motion[k][f], l), ro);
+          const RegistrationResult r = register_affine(px.view(), L.frames[f], affine_to_level(motion[k][f], l), ro);
           motion[k][f] = affine_from_level(r.motion, l);
         }
       }
@@ -258,16 +262,8 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
         std::vector<Affine2> ml(F);
         for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
         // Weighted squared residuals over the pixels that carry the layer at all.
-        const auto px = support_pixels(L, lambda[k], 1e-3);
-        std::vector<float> xs, ys, vs, ws;
-        for (auto* v : {&xs, &ys, &vs, &ws}) v->reserve(px.size());
-        for (const WeightedPixel& p : px) {
-          xs.push_back(p.x);
-          ys.push_back(p.y);
-          vs.push_back(p.value);
-          ws.push_back(p.weight);
-        }
-        const kernels::Support support{xs.data(), ys.data(), vs.data(), ws.data(), xs.size()};
+        support_pixels(L, lambda[k], 1e-3, &px);
+        const kernels::Support support = px.view();
         double wsq = 0, wsum = 0;
         for (int f = 0; f < F; ++f) {
           const kernels::CostSums c = kernels::huber_cost(support, plane_of(L.frames[f].image), affine_f(ml[f]), 1e30f);

@@ -12,24 +12,66 @@
 namespace mn::acquire {
 namespace {
 
-struct Block {
-  int bx, by;
-  std::vector<Vec2> pts;                 // reference positions used
-  std::vector<std::vector<Vec2>> moved;  // [frame][point]
-  std::vector<Affine2> motion;           // per frame
-  bool rigid = false;
+// The sums a least-squares affine fit needs, for points p moved to q: regions are fitted
+// from the sums of their blocks' sums, so refitting a growing region costs nothing.
+struct Moments {
+  double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0, u = 0, v = 0, ux = 0, uy = 0, vx = 0, vy = 0;
+  void add(const Vec2& p, const Vec2& q) {
+    n += 1;
+    x += p.x;
+    y += p.y;
+    xx += p.x * p.x;
+    xy += p.x * p.y;
+    yy += p.y * p.y;
+    u += q.x;
+    v += q.y;
+    ux += q.x * p.x;
+    uy += q.x * p.y;
+    vx += q.y * p.x;
+    vy += q.y * p.y;
+  }
+  Moments& operator+=(const Moments& o) {
+    n += o.n, x += o.x, y += o.y, xx += o.xx, xy += o.xy, yy += o.yy;
+    u += o.u, v += o.v, ux += o.ux, uy += o.uy, vx += o.vx, vy += o.vy;
+    return *this;
+  }
+  // The same solution as fit_affine() (centred normal equations); false when degenerate.
+  bool fit(Affine2* a) const {
+    if (n < 3) return false;
+    const double mx = x / n, my = y / n, mu = u / n, mv = v / n;
+    const double sxx = xx - n * mx * mx, sxy = xy - n * mx * my, syy = yy - n * my * my;
+    const double uxx = ux - n * mu * mx, uxy = uy - n * mu * my, uyx = vx - n * mv * mx, uyy = vy - n * mv * my;
+    const double det = sxx * syy - sxy * sxy, trace = sxx + syy;
+    if (!(trace > 0.0) || !(det > 1e-10 * trace * trace)) return false;
+    const double i11 = syy / det, i12 = -sxy / det, i22 = sxx / det;
+    a->a11 = uxx * i11 + uxy * i12;
+    a->a12 = uxx * i12 + uxy * i22;
+    a->a21 = uyx * i11 + uyy * i12;
+    a->a22 = uyx * i12 + uyy * i22;
+    a->tx = mu - (a->a11 * mx + a->a12 * my);
+    a->ty = mv - (a->a21 * mx + a->a22 * my);
+    return true;
+  }
 };
 
-// Least-squares affine motions of a point set, one per frame.
-bool fit_all(const std::vector<Vec2>& pts, const std::vector<std::vector<Vec2>>& moved, std::vector<Affine2>* out) {
-  out->clear();
-  for (const auto& m : moved) {
-    const auto a = fit_affine(pts, m);
-    if (!a) return false;
-    out->push_back(*a);
-  }
+bool fit_all(const std::vector<Moments>& m, std::vector<Affine2>* out) {
+  out->assign(m.size(), Affine2::identity());
+  for (std::size_t f = 0; f < m.size(); ++f)
+    if (!m[f].fit(&(*out)[f])) return false;
   return true;
 }
+
+void add_all(const std::vector<Moments>& from, std::vector<Moments>* to) {
+  for (std::size_t f = 0; f < from.size(); ++f) (*to)[f] += from[f];
+}
+
+struct Block {
+  int bx, by;
+  std::vector<Moments> sums;    // per frame
+  std::vector<Vec2> corners;    // the extreme sample points: an affine difference is largest at one
+  std::vector<Affine2> motion;  // per frame
+  bool rigid = false;
+};
 
 }  // namespace
 
@@ -51,42 +93,51 @@ std::vector<MotionHypothesis> motion_hypotheses(const FrameWindow& w, int ref, c
   // Split: one affine per block and frame, from every other pixel's flow.
   const int nbx = W / B, nby = H / B;
   std::vector<Block> blocks(static_cast<std::size_t>(nbx) * nby);
+  std::vector<Vec2> pts;
+  std::vector<std::vector<Vec2>> moved(F);
   for (int by = 0; by < nby; ++by)
     for (int bx = 0; bx < nbx; ++bx) {
       Block& b = blocks[by * nbx + bx];
       b.bx = bx;
       b.by = by;
+      pts.clear();
       for (int y = by * B; y < (by + 1) * B; y += 2)
-        for (int x = bx * B; x < (bx + 1) * B; x += 2) b.pts.push_back({double(x), double(y)});
-      b.moved.assign(F, {});
-      for (int f = 0; f < F; ++f)
-        for (const Vec2& p : b.pts) {
+        for (int x = bx * B; x < (bx + 1) * B; x += 2) pts.push_back({double(x), double(y)});
+      const double x0 = bx * B, y0 = by * B, x1 = pts.back().x, y1 = pts.back().y;
+      b.corners = {{x0, y0}, {x1, y0}, {x0, y1}, {x1, y1}};
+      b.sums.assign(F, Moments{});
+      for (int f = 0; f < F; ++f) {
+        moved[f].clear();
+        for (const Vec2& p : pts) {
           const cv::Point2f d = flows[f].at<cv::Point2f>(static_cast<int>(p.y), static_cast<int>(p.x));
-          b.moved[f].push_back({p.x + d.x, p.y + d.y});
+          moved[f].push_back({p.x + d.x, p.y + d.y});
+          b.sums[f].add(p, moved[f].back());
         }
-      if (!fit_all(b.pts, b.moved, &b.motion)) continue;
+      }
+      if (!fit_all(b.sums, &b.motion)) continue;
       double sq = 0;
       for (int f = 0; f < F; ++f)
-        for (std::size_t i = 0; i < b.pts.size(); ++i)
-          sq += std::pow(norm(b.motion[f].apply(b.pts[i]) - b.moved[f][i]), 2);
-      b.rigid = std::sqrt(sq / (F * b.pts.size())) <= o.block_rms_px;
+        for (std::size_t i = 0; i < pts.size(); ++i) sq += std::pow(norm(b.motion[f].apply(pts[i]) - moved[f][i]), 2);
+      b.rigid = std::sqrt(sq / (F * pts.size())) <= o.block_rms_px;
     }
+  flows.clear();
 
   // Merge by region growing: a neighbouring rigid block joins when it agrees with the
   // REGION's motion (refitted as it grows), not just with the block next to it, so that
   // a limb is not chained into the background through the slow blocks at its pivot.
   struct Region {
     std::vector<int> members;
-    std::vector<Vec2> pts;
-    std::vector<std::vector<Vec2>> moved;
+    std::vector<Vec2> corners;
+    std::vector<Moments> sums;
     std::vector<Affine2> motion;
+    double points = 0;
   };
   std::vector<Region> regions;
   std::vector<char> taken(blocks.size(), 0);
   for (std::size_t seed = 0; seed < blocks.size(); ++seed) {
     if (!blocks[seed].rigid || taken[seed]) continue;
     Region g;
-    g.moved.assign(F, {});
+    g.sums.assign(F, Moments{});
     g.motion = blocks[seed].motion;
     std::vector<int> queue = {static_cast<int>(seed)};
     taken[seed] = 1;
@@ -94,42 +145,40 @@ std::vector<MotionHypothesis> motion_hypotheses(const FrameWindow& w, int ref, c
     for (std::size_t q = 0; q < queue.size(); ++q) {
       const int i = queue[q];
       g.members.push_back(i);
-      g.pts.insert(g.pts.end(), blocks[i].pts.begin(), blocks[i].pts.end());
-      for (int f = 0; f < F; ++f)
-        g.moved[f].insert(g.moved[f].end(), blocks[i].moved[f].begin(), blocks[i].moved[f].end());
+      g.corners.insert(g.corners.end(), blocks[i].corners.begin(), blocks[i].corners.end());
+      add_all(blocks[i].sums, &g.sums);
       if (++since_refit >= 8) {
         since_refit = 0;
         std::vector<Affine2> m;
-        if (fit_all(g.pts, g.moved, &m)) g.motion = m;
+        if (fit_all(g.sums, &m)) g.motion = m;
       }
       const int bx = blocks[i].bx, by = blocks[i].by;
       for (int j :
            {bx > 0 ? i - 1 : -1, bx + 1 < nbx ? i + 1 : -1, by > 0 ? i - nbx : -1, by + 1 < nby ? i + nbx : -1}) {
         if (j < 0 || taken[j] || !blocks[j].rigid) continue;
-        if (motion_disagreement(g.motion, blocks[j].motion, blocks[j].pts) > o.merge_px) continue;
+        if (motion_disagreement(g.motion, blocks[j].motion, blocks[j].corners) > o.merge_px) continue;
         taken[j] = 1;
         queue.push_back(j);
       }
     }
-    if (static_cast<int>(g.members.size()) >= o.min_blocks && fit_all(g.pts, g.moved, &g.motion))
+    g.points = g.sums.empty() ? 0 : g.sums[0].n;
+    if (static_cast<int>(g.members.size()) >= o.min_blocks && fit_all(g.sums, &g.motion))
       regions.push_back(std::move(g));
   }
-  std::sort(regions.begin(), regions.end(),
-            [](const Region& a, const Region& b) { return a.pts.size() > b.pts.size(); });
+  std::sort(regions.begin(), regions.end(), [](const Region& a, const Region& b) { return a.points > b.points; });
 
   // Merge regions that are apart but move alike (the background on both sides of an arm).
   for (std::size_t i = 0; i < regions.size(); ++i)
     for (std::size_t j = i + 1; j < regions.size();) {
-      // Compared on the smaller region's own points (regions are sorted, j is smaller):
+      // Compared on the smaller region's own blocks (regions are sorted, j is smaller):
       // two affine maps that agree on a region may part far from it, which does not matter.
-      std::vector<Vec2> both = regions[i].pts;
-      both.insert(both.end(), regions[j].pts.begin(), regions[j].pts.end());
-      if (motion_disagreement(regions[i].motion, regions[j].motion, regions[j].pts) <= o.global_merge_px) {
-        regions[i].members.insert(regions[i].members.end(), regions[j].members.begin(), regions[j].members.end());
-        regions[i].pts = both;
-        for (int f = 0; f < F; ++f)
-          regions[i].moved[f].insert(regions[i].moved[f].end(), regions[j].moved[f].begin(), regions[j].moved[f].end());
-        fit_all(regions[i].pts, regions[i].moved, &regions[i].motion);
+      if (motion_disagreement(regions[i].motion, regions[j].motion, regions[j].corners) <= o.global_merge_px) {
+        Region& r = regions[i];
+        r.members.insert(r.members.end(), regions[j].members.begin(), regions[j].members.end());
+        r.corners.insert(r.corners.end(), regions[j].corners.begin(), regions[j].corners.end());
+        add_all(regions[j].sums, &r.sums);
+        r.points += regions[j].points;
+        fit_all(r.sums, &r.motion);
         regions.erase(regions.begin() + static_cast<long>(j));
       } else {
         ++j;

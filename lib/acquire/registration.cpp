@@ -78,21 +78,6 @@ kernels::AffineF affine_f(const Affine2& m) {
           static_cast<float>(m.a22), static_cast<float>(m.tx),  static_cast<float>(m.ty)};
 }
 
-// The support as the parallel arrays the kernels read.
-struct SupportArrays {
-  std::vector<float> x, y, value, weight;
-  explicit SupportArrays(const std::vector<WeightedPixel>& px) {
-    for (auto* v : {&x, &y, &value, &weight}) v->reserve(px.size());
-    for (const auto& p : px) {
-      x.push_back(p.x);
-      y.push_back(p.y);
-      value.push_back(p.value);
-      weight.push_back(p.weight);
-    }
-  }
-  kernels::Support view() const { return {x.data(), y.data(), value.data(), weight.data(), x.size()}; }
-};
-
 Affine2 apply_step(const Affine2& m, const Eigen::Matrix<double, 6, 1>& d, double a) {
   return {m.a11 + a * d[0], m.a12 + a * d[1], m.a21 + a * d[2], m.a22 + a * d[3], m.tx + a * d[4], m.ty + a * d[5]};
 }
@@ -101,24 +86,31 @@ Affine2 apply_step(const Affine2& m, const Eigen::Matrix<double, 6, 1>& d, doubl
 
 RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, const GradImage& frame,
                                    const Affine2& init, const RegistrationOptions& o) {
+  PixelArrays arrays;
+  for (const auto& p : pixels) arrays.push(p.x, p.y, p.value, p.weight);
+  return register_affine(arrays.view(), frame, init, o);
+}
+
+RegistrationResult register_affine(const kernels::Support& support, const GradImage& frame, const Affine2& init,
+                                   const RegistrationOptions& o) {
   RegistrationResult res;
   res.motion = init;
   double total_weight = 0.0;
   double cx = 0.0, cy = 0.0;
-  for (const auto& p : pixels) {
-    total_weight += p.weight;
-    cx += p.weight * p.x;
-    cy += p.weight * p.y;
+  for (std::size_t i = 0; i < support.n; ++i) {
+    total_weight += support.weight[i];
+    cx += support.weight[i] * support.x[i];
+    cy += support.weight[i] * support.y[i];
   }
-  if (pixels.empty() || total_weight <= 0.0 || frame.width() < 2 || frame.height() < 2) return res;
+  if (support.n == 0 || total_weight <= 0.0 || frame.width() < 2 || frame.height() < 2) return res;
   cx /= total_weight;
   cy /= total_weight;
   // The support's extent, to turn a parameter step into a displacement for the stop test.
-  double radius = 1.0;
-  for (const auto& p : pixels) radius = std::max(radius, std::hypot(p.x - cx, p.y - cy));
+  double radius2 = 1.0;
+  for (std::size_t i = 0; i < support.n; ++i)
+    radius2 = std::max(radius2, (support.x[i] - cx) * (support.x[i] - cx) + (support.y[i] - cy) * (support.y[i] - cy));
+  const double radius = std::sqrt(radius2);
 
-  const SupportArrays arrays(pixels);
-  const kernels::Support support = arrays.view();
   const kernels::PlaneF image = plane_of(frame.image), gx = plane_of(frame.gx), gy = plane_of(frame.gy);
   const float huber = static_cast<float>(o.huber_px);
   kernels::CostSums cur = kernels::huber_cost(support, image, affine_f(res.motion), huber);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/geometry.h"
+#include "kernels/warp_kernels.h"
 
 namespace mn::acquire {
 
@@ -82,7 +83,29 @@ struct RegistrationResult {
   int iterations = 0;
 };
 
+/// The same pixels as parallel arrays, the layout the kernels read; kept across calls
+/// so that refilling them does not allocate.
+struct PixelArrays {
+  std::vector<float> x, y, value, weight;
+  void clear() {
+    x.clear();
+    y.clear();
+    value.clear();
+    weight.clear();
+  }
+  void push(float px, float py, float v, float w) {
+    x.push_back(px);
+    y.push_back(py);
+    value.push_back(v);
+    weight.push_back(w);
+  }
+  std::size_t size() const { return x.size(); }
+  kernels::Support view() const { return {x.data(), y.data(), value.data(), weight.data(), x.size()}; }
+};
+
 /// Registers the weighted reference pixels into `frame` starting from `init`.
+RegistrationResult register_affine(const kernels::Support& pixels, const GradImage& frame, const Affine2& init,
+                                   const RegistrationOptions& options);
 RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, const GradImage& frame,
                                    const Affine2& init, const RegistrationOptions& options);
 
