@@ -322,6 +322,16 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     // it shares up to the small part's less certain estimate.
     merge_rigid_links(w.rgb[ref], o.split_merge_px, &r.links);
   }
+  // Every link now has a motion over the whole window: its pixels are judged again by it.
+  report("refining supports", 0.85);
+  const long moved =
+      refine_link_supports(w, ref, std::max(16, min_area), o.refine, o.link_motion, unassigned, &r.links);
+  trace(o, "refinement moved %ld pixels between links", moved);
+  if (moved > 0) {
+    std::stable_sort(r.links.begin(), r.links.end(),
+                     [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
+    merge_rigid_links(w.rgb[ref], o.split_merge_px, &r.links);
+  }
   if (r.links.size() < 2)
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "fewer than two regions moved differently: move your arms relative to your body");

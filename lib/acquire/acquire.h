@@ -16,6 +16,7 @@
 #include "acquire/link_split.h"
 #include "acquire/links.h"
 #include "acquire/motion_hypotheses.h"
+#include "acquire/support_refine.h"
 #include "acquire/track_cluster.h"
 #include "acquire/tree.h"
 #include "acquire/window.h"
@@ -53,6 +54,7 @@ struct AcquireOptions {
   LayerOptions em;
   LinkMotionOptions link_motion;
   SplitOptions split;
+  RefineOptions refine;
   JointParams joint;
   TreeParams tree;
   /// Called with one line on each decision worth knowing when a result surprises

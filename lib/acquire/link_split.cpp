@@ -8,44 +8,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "acquire/motion_hypotheses.h"
+#include "acquire/window_residuals.h"
 
 namespace mn::acquire {
 namespace {
-
-// Per pixel of `mask` inside `roi`: the summed truncated residual |I_0(x) - I_t(M_t x)|
-// over `frames`, how many frames exceed `tau`, and in how many the point stayed inside.
-struct ResidualMaps {
-  cv::Mat cost, fails, count;  // CV_32F, the size of the reference
-};
-
-ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, const cv::Rect& roi,
-                           const MotionTrack& m, const std::vector<int>& frames, double tau, double cap) {
-  ResidualMaps r;
-  for (cv::Mat* a : {&r.cost, &r.fails, &r.count}) *a = cv::Mat::zeros(mask.size(), CV_32F);
-  const cv::Mat& i0 = w.gray[ref];
-  for (int t : frames) {
-    const Affine2& a = m.motion[t];
-    const cv::Mat& img = w.gray[t];
-    for (int y = roi.y; y < roi.y + roi.height; ++y) {
-      const std::uint8_t* mk = mask.ptr<std::uint8_t>(y);
-      const std::uint8_t* g0 = i0.ptr<std::uint8_t>(y);
-      float* c = r.cost.ptr<float>(y);
-      float* f = r.fails.ptr<float>(y);
-      float* n = r.count.ptr<float>(y);
-      for (int x = roi.x; x < roi.x + roi.width; ++x) {
-        if (!mk[x]) continue;
-        const Vec2 q = a.apply({double(x), double(y)});
-        float v;
-        if (!sample_bilinear_as<std::uint8_t>(img, q.x, q.y, &v)) continue;
-        const double res = std::fabs(g0[x] - v);
-        c[x] += static_cast<float>(std::min(res, cap));
-        f[x] += res > tau ? 1.0f : 0.0f;
-        n[x] += 1.0f;
-      }
-    }
-  }
-  return r;
-}
 
 // The link's typical residual under its own motion (median over a thinned support of
 // the per-pixel mean), so that a noisy window does not make every pixel fail.

@@ -74,7 +74,7 @@ cv::Mat draw_overlay(const cv::Mat& ref_rgb, const acquire::AcquireResult& r) {
 
 int run_acquire(int argc, char** argv) {
   const Args args(argc, argv, {"out", "layers", "ref", "frames", "labels-out", "overlay-out"},
-                  {"quiet", "verbose", "no-split"});
+                  {"quiet", "verbose", "no-split", "no-refine"});
   args.expect_positional(1, "INPUT (a frames directory or a video file)");
   const std::string input = args.positional()[0];
   const std::string out = args.required("out");
@@ -86,6 +86,7 @@ int run_acquire(int argc, char** argv) {
   const int max_frames = static_cast<int>(args.integer("frames", 60, 3, 100000));
   const auto window = read_window(input, max_frames);
   if (args.has("no-split")) o.split.max_splits = 0;
+  if (args.has("no-refine")) o.refine.rounds = 0;
   if (args.flag("verbose")) o.trace = [](const char* line) { std::fprintf(stderr, "acquire: %s\n", line); };
   if (args.has("ref")) {
     o.reference = static_cast<int>(args.integer("ref", 0, 0, 1000000));

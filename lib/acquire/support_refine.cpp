@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: Apache-2.0
+// Refining every link's support against the whole window (see support_refine.h).
+#include "acquire/support_refine.h"
+
+#include <algorithm>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "acquire/window_residuals.h"
+
+namespace mn::acquire {
+namespace {
+
+cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
+  const int dx = static_cast<int>(r.width * by) + 8, dy = static_cast<int>(r.height * by) + 8;
+  return cv::Rect(r.x - dx, r.y - dy, r.width + 2 * dx, r.height + 2 * dy) & cv::Rect(cv::Point(0, 0), bounds);
+}
+
+// Mean residual per compared frame of one link's motion, averaged over a box, inside
+// its region of interest (infinite where nothing was compared).
+struct LinkCost {
+  cv::Rect roi;
+  cv::Mat mean;  // CV_32F, roi-sized
+};
+
+LinkCost link_cost(const FrameWindow& w, int ref, const Link& link, const cv::Mat& candidates, const RefineOptions& o) {
+  LinkCost c;
+  std::vector<int> frames;
+  for (int t = 0; t < w.size(); t += std::max(1, o.frame_step))
+    if (t != ref && link.motion.valid[t]) frames.push_back(t);
+  if (frames.size() < 4) return c;
+  c.roi = grown(cv::boundingRect(link.mask), o.grow, link.mask.size());
+  const ResidualMaps r = residual_maps(w, ref, candidates, c.roi, link.motion, frames, o.cap, o.cap);
+  cv::Mat cost_sum, count_sum;
+  const cv::Size box(o.smooth_px, o.smooth_px);
+  cv::boxFilter(r.cost(c.roi), cost_sum, CV_32F, box, {-1, -1}, false);
+  cv::boxFilter(r.count(c.roi), count_sum, CV_32F, box, {-1, -1}, false);
+  c.mean = cv::Mat(c.roi.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
+  const cv::Mat own = r.count(c.roi);
+  for (int y = 0; y < c.roi.height; ++y)
+    for (int x = 0; x < c.roi.width; ++x)
+      if (own.at<float>(y, x) > 0 && count_sum.at<float>(y, x) > 0)
+        c.mean.at<float>(y, x) = cost_sum.at<float>(y, x) / count_sum.at<float>(y, x);
+  return c;
+}
+
+float cost_at(const LinkCost& c, int x, int y) {
+  if (c.mean.empty() || !c.roi.contains({x, y})) return std::numeric_limits<float>::infinity();
+  return c.mean.at<float>(y - c.roi.y, x - c.roi.x);
+}
+
+cv::Mat largest_component(const cv::Mat& mask) {
+  cv::Mat cc, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, cc, stats, centroids, 4, CV_32S);
+  int best = -1, area = 0;
+  for (int k = 1; k < n; ++k)
+    if (stats.at<int>(k, cv::CC_STAT_AREA) > area) best = k, area = stats.at<int>(k, cv::CC_STAT_AREA);
+  return best < 0 ? cv::Mat::zeros(mask.size(), CV_8U) : cv::Mat(cc == best);
+}
+
+}  // namespace
+
+long refine_link_supports(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,
+                          const LinkMotionOptions& motion_options, const cv::Mat& unassigned,
+                          std::vector<Link>* links) {
+  long changed_total = 0;
+  const cv::Size size = w.gray[ref].size();
+  for (int round = 0; round < o.rounds && !links->empty(); ++round) {
+    const int L = static_cast<int>(links->size());
+    cv::Mat label(size, CV_32S, cv::Scalar(-1));
+    for (int i = 0; i < L; ++i) label.setTo(i, (*links)[i].mask);
+    cv::Mat candidates = label >= 0;
+    if (!unassigned.empty()) candidates |= unassigned;
+
+    std::vector<LinkCost> costs(L);
+    for (int i = 0; i < L; ++i) costs[i] = link_cost(w, ref, (*links)[i], candidates, o);
+
+    cv::Mat next = label.clone();
+    long changed = 0;
+    for (int y = 0; y < size.height; ++y)
+      for (int x = 0; x < size.width; ++x) {
+        if (!candidates.at<std::uint8_t>(y, x)) continue;
+        const int cur = label.at<int>(y, x);
+        int best = -1;
+        float best_cost = std::numeric_limits<float>::infinity();
+        for (int i = 0; i < L; ++i) {
+          const float c = cost_at(costs[i], x, y);
+          if (c < best_cost) best = i, best_cost = c;
+        }
+        if (best < 0 || best == cur) continue;
+        const bool take = cur >= 0 ? best_cost < cost_at(costs[cur], x, y) - o.margin : best_cost < o.adopt_below;
+        if (!take) continue;
+        next.at<int>(y, x) = best;
+        ++changed;
+      }
+    changed_total += changed;
+    if (changed == 0) break;
+
+    // New supports (each link's largest piece), then their motions, seeded by the old ones.
+    std::vector<Link> kept;
+    std::vector<MotionTrack> seeds;
+    std::vector<int> layers;  // the links' own layer ids, while `layer` indexes the seeds
+    for (int i = 0; i < L; ++i) {
+      Link l = (*links)[i];
+      l.mask = largest_component(next == i);
+      if (cv::countNonZero(l.mask) < min_area) continue;
+      describe_link(w.rgb[ref], &l);
+      seeds.push_back(l.motion);
+      layers.push_back(l.layer);
+      l.layer = static_cast<int>(kept.size());
+      kept.push_back(std::move(l));
+    }
+    estimate_link_motions(w, ref, seeds, motion_options, &kept);
+    for (std::size_t k = 0; k < kept.size(); ++k) kept[k].layer = layers[k];
+    *links = std::move(kept);
+  }
+  return changed_total;
+}
+
+}  // namespace mn::acquire

@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: Apache-2.0
+// Refining every link's support against the whole window (beyond the paper).
+//
+// The layers come from +-N_F frames, where a slow limb and the background next to it
+// explain a pixel almost equally well, and a noisy picture lets the smoothness prior
+// carry a limb's label over a patch of background (or the background's into a plain
+// sleeve). Once every link has a motion over the whole window, the question can be
+// asked again over many frames: each pixel near a link goes to the link whose motion
+// explains it best on average (residuals averaged over a small box, so that flat pixels
+// follow their textured neighbours), but only by a clear margin, so that pixels no
+// motion can tell apart keep their label. The links' motions are then re-estimated on
+// the new supports.
+#pragma once
+
+#include <vector>
+
+#include "acquire/links.h"
+#include "acquire/window.h"
+
+namespace mn::acquire {
+
+struct RefineOptions {
+  int frame_step = 2;         // every this many frames of the window are compared
+  double cap = 48.0;          // gray levels: a frame's residual counts at most this much
+  double margin = 2.0;        // mean gray levels per frame by which another link must be better
+  double adopt_below = 10.0;  // an unassigned pixel joins the best link when it explains it this well
+  int smooth_px = 5;          // box over which residuals are averaged
+  double grow = 0.25;         // each link competes within its box grown by this fraction (+ 8 px)
+  int rounds = 1;             // refine <-> re-estimate rounds (0: off)
+};
+
+/// Re-assigns the pixels of `links` (and the unassigned pixels in `unassigned`, CV_8U,
+/// may be empty) between the links, then re-estimates the motions. Links left smaller
+/// than `min_area` are dropped. Returns how many pixels changed link.
+long refine_link_supports(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,
+                          const LinkMotionOptions& motion_options, const cv::Mat& unassigned, std::vector<Link>* links);
+
+}  // namespace mn::acquire

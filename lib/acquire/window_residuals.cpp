@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: Apache-2.0
+// Per-pixel residuals of a motion over the window (see window_residuals.h).
+#include "acquire/window_residuals.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "acquire/registration.h"
+
+namespace mn::acquire {
+
+ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, const cv::Rect& roi,
+                           const MotionTrack& m, const std::vector<int>& frames, double tau, double cap) {
+  ResidualMaps r;
+  for (cv::Mat* a : {&r.cost, &r.fails, &r.count}) *a = cv::Mat::zeros(mask.size(), CV_32F);
+  const cv::Mat& i0 = w.gray[ref];
+  for (int t : frames) {
+    const Affine2& a = m.motion[t];
+    const cv::Mat& img = w.gray[t];
+    for (int y = roi.y; y < roi.y + roi.height; ++y) {
+      const std::uint8_t* mk = mask.ptr<std::uint8_t>(y);
+      const std::uint8_t* g0 = i0.ptr<std::uint8_t>(y);
+      float* c = r.cost.ptr<float>(y);
+      float* f = r.fails.ptr<float>(y);
+      float* n = r.count.ptr<float>(y);
+      for (int x = roi.x; x < roi.x + roi.width; ++x) {
+        if (!mk[x]) continue;
+        const Vec2 q = a.apply({double(x), double(y)});
+        float v;
+        if (!sample_bilinear_as<std::uint8_t>(img, q.x, q.y, &v)) continue;
+        const double res = std::fabs(g0[x] - v);
+        c[x] += static_cast<float>(std::min(res, cap));
+        f[x] += res > tau ? 1.0f : 0.0f;
+        n[x] += 1.0f;
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace mn::acquire

@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: Apache-2.0
+// Per-pixel residuals of a link's motion over many frames of the window: what the
+// split stage and the support refinement judge a motion by.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "acquire/window.h"
+
+namespace mn::acquire {
+
+/// Per pixel of `mask` inside `roi`: the summed truncated residual |I_0(x) - I_t(M_t x)|
+/// (each frame's at most `cap`) over `frames`, how many frames exceed `tau`, and in how
+/// many the point stayed inside the frame. All CV_32F, the size of the reference.
+struct ResidualMaps {
+  cv::Mat cost, fails, count;
+};
+
+ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, const cv::Rect& roi,
+                           const MotionTrack& m, const std::vector<int>& frames, double tau, double cap);
+
+}  // namespace mn::acquire
