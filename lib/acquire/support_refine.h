@@ -27,11 +27,16 @@ struct RefineOptions {
   int smooth_px = 5;          // box over which residuals are averaged
   double grow = 0.25;         // each link competes within its box grown by this fraction (+ 8 px)
   int rounds = 1;             // refine <-> re-estimate rounds (0: off)
+  // A link is part of a larger neighbour when the neighbour's motion explains its pixels
+  // within this ratio (and slack, gray levels per frame) of its own motion.
+  double explained_ratio = 1.1;
+  double explained_slack = 0.5;
 };
 
 /// Re-assigns the pixels of `links` (and the unassigned pixels in `unassigned`, CV_8U,
 /// may be empty) between the links, then re-estimates the motions. Links left smaller
-/// than `min_area` are dropped. Returns how many pixels changed link.
+/// than `min_area` are dropped, and a link a larger neighbour's motion explains as well
+/// as its own is merged into it. Returns how many pixels changed link.
 long refine_link_supports(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,
                           const LinkMotionOptions& motion_options, const cv::Mat& unassigned, std::vector<Link>* links);
 

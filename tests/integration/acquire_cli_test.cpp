@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
-// `marionette acquire` end to end: a model from the upper-body sequence, and a clear
-// reason (one line, non-zero exit, no model written) for windows it cannot use.
+// `marionette acquire` end to end: models from the synthetic scenes at the issue's
+// thresholds, and a clear reason (one line, non-zero exit, no model written) for
+// windows it cannot use.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <ostream>
+#include <string>
+#include <vector>
 
 #include "cli_runner.h"
 
@@ -54,41 +58,68 @@ TEST(AcquireCli, BadWindowsGiveAReasonAndNoModel) {
   EXPECT_NE(k.err.find("--layers"), std::string::npos) << k.err;
 }
 
-// The issue's target on the default seed of upper-body (paper Fig. 5 / Table 1): all 4
-// joints, none spurious, mean Delta(t=ref) <= 1.5 px, worst joint <= 3 px. (Other seeds
-// do not reach it yet: see the issue notes.)
-TEST(AcquireCli, UpperBodyDefaultSeedFindsAllFourJoints) {
-  TempDir d("acq_ub");
-  ASSERT_EQ(run_marionette({"synth", "upper-body", "--out", d / "seq"}).exit_code, 0);
+// The issue's targets (paper Table 1 is 3.2 px mean at 640x480), one case per scene and
+// seed that reaches them today; every case is a regression test at the issue's own
+// threshold. The seeds and scenes that do not reach them yet are listed in the issue
+// notes, with what each finds.
+struct SceneCase {
+  const char* name;
+  std::vector<std::string> synth;  // after `synth`, before `--out`
+  int joints;                      // expected joints, all of them found
+  double max_px;                   // every joint within this at the reference frame
+  double max_mean_px;              // mean over joints (0: not asked)
+  bool no_spurious;
+};
+
+void PrintTo(const SceneCase& c, std::ostream* os) { *os << c.name; }
+
+class AcquireScene : public ::testing::TestWithParam<SceneCase> {};
+
+TEST_P(AcquireScene, MeetsTheIssueTarget) {
+  const SceneCase& c = GetParam();
+  TempDir d(std::string("acq_") + c.name);
+  std::vector<std::string> synth = {"synth"};
+  synth.insert(synth.end(), c.synth.begin(), c.synth.end());
+  synth.insert(synth.end(), {"--out", d / "seq"});
+  ASSERT_EQ(run_marionette(synth).exit_code, 0);
   const RunResult a = run_marionette({"acquire", d / "seq", "--out", d / "model.json", "--quiet"});
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_TRUE(fs::exists(d / "link0.png"));
   const RunResult e = run_marionette({"eval", "--gt", d / "seq/gt.json", "--model", d / "model.json", "--json"});
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const json j = json::parse(e.out);
-  EXPECT_EQ(j["found"].get<int>(), 4) << e.out;
-  EXPECT_EQ(j["spurious"].get<int>(), 0) << e.out;
-  EXPECT_LE(j["ref_mean_px"].get<double>(), 1.5) << e.out;
+  EXPECT_EQ(j["found"].get<int>(), c.joints) << e.out;
+  EXPECT_EQ(j["expected"].get<int>(), c.joints) << e.out;
+  if (c.no_spurious) {
+    EXPECT_EQ(j["spurious"].get<int>(), 0) << e.out;
+  }
+  if (c.max_mean_px > 0) {
+    EXPECT_LE(j["ref_mean_px"].get<double>(), c.max_mean_px) << e.out;
+  }
   for (const auto& [name, s] : j["joints"].items()) {
-    ASSERT_FALSE(s["ref_px"].is_null()) << name;
-    EXPECT_LE(s["ref_px"].get<double>(), 3.0) << name;
+    ASSERT_FALSE(s["ref_px"].is_null()) << name << " not found: " << e.out;
+    EXPECT_LE(s["ref_px"].get<double>(), c.max_px) << name << ": " << e.out;
   }
 }
 
-// The issue's target for walker-leg (paper Fig. 3: a leg walking across and away): the
-// knee within 2 px.
-TEST(AcquireCli, WalkerLegFindsTheKnee) {
-  TempDir d("acq_walker");
-  ASSERT_EQ(run_marionette({"synth", "walker-leg", "--out", d / "seq"}).exit_code, 0);
-  const RunResult a = run_marionette({"acquire", d / "seq", "--out", d / "model.json", "--quiet"});
-  ASSERT_EQ(a.exit_code, 0) << a.err;
-  const RunResult e = run_marionette({"eval", "--gt", d / "seq/gt.json", "--model", d / "model.json", "--json"});
-  ASSERT_EQ(e.exit_code, 0) << e.err;
-  const json j = json::parse(e.out);
-  EXPECT_EQ(j["found"].get<int>(), 1) << e.out;
-  ASSERT_FALSE(j["joints"]["knee"]["ref_px"].is_null()) << e.out;
-  EXPECT_LE(j["joints"]["knee"]["ref_px"].get<double>(), 2.0) << e.out;
-}
+// upper-body: 4 of 4, none spurious, mean <= 1.5 px, worst <= 3 px. walker-leg: the knee
+// <= 2 px. arm: shoulder and elbow <= 2 px. sway: the 4 arm joints and no joint between
+// torso and background. zoom: <= 3 px. Noise sigma 6 + JPEG 70 on upper-body: 4 of 4, <= 2.5 px.
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, AcquireScene,
+    ::testing::Values(SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 1.5, true},
+                      SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 1.5, true},
+                      SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 1.5, true},
+                      SceneCase{"walker_leg_seed1", {"walker-leg"}, 1, 2.0, 0, false},
+                      SceneCase{"walker_leg_seed2", {"walker-leg", "--seed", "2"}, 1, 2.0, 0, false},
+                      SceneCase{"walker_leg_seed3", {"walker-leg", "--seed", "3"}, 1, 2.0, 0, false},
+                      SceneCase{"arm_seed1", {"arm"}, 2, 2.0, 0, false},
+                      SceneCase{"arm_seed4", {"arm", "--seed", "4"}, 2, 2.0, 0, false},
+                      SceneCase{"sway_seed4", {"sway", "--seed", "4"}, 4, 30.0, 0, true},
+                      SceneCase{"zoom_seed1", {"zoom"}, 2, 3.0, 0, false},
+                      SceneCase{
+                          "noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false}),
+    [](const ::testing::TestParamInfo<SceneCase>& i) { return std::string(i.param.name); });
 
 }  // namespace
 }  // namespace mn::testing

@@ -16,7 +16,8 @@ TEST(BenchCli, JsonHoldsMeasuredFiguresOnly) {
   const RunResult r = run_marionette({"bench", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);  // throws if anything else was printed
-  for (const char* key : {"convert_speedup_vs_scalar", "acquire_s", "acquire_peak_mib"}) {
+  for (const char* key :
+       {"convert_speedup_vs_scalar", "warp_kernels_speedup_vs_scalar", "acquire_s", "acquire_peak_mib"}) {
     ASSERT_TRUE(j.contains(key)) << key;
     const double v = j[key].get<double>();
     EXPECT_TRUE(std::isfinite(v) && v > 0.0) << key << " = " << v;

@@ -3,6 +3,10 @@
 // keys mean "not measured yet", never a made-up value (DESIGN.md).
 //   convert_speedup_vs_scalar  Highway frame conversion vs its scalar reference (Google
 //                              Benchmark, 640x480 YUYV / NV12 / BGR24, geometric mean)
+//   warp_kernels_speedup_vs_scalar
+//                              the motion-estimation kernels (E-step residual row, Huber
+//                              cost, Gauss-Newton sums, mean-field sweep) in Highway vs
+//                              their scalar references, 640x480 frame, geometric mean
 //   acquire_s                  wall time of acquire_model on the upper-body window
 //                              (60 frames, 640x480, N_F = 4), one thread
 //   acquire_peak_mib           how far that raised the process's peak resident memory
@@ -28,6 +32,7 @@
 #include "acquire/acquire_command.h"
 #include "common/args.h"
 #include "core/pixel_format.h"
+#include "kernels/warp_kernels.h"
 #include "synth/synth_command.h"
 
 namespace mn::tools {
@@ -142,6 +147,88 @@ AcquireFigures bench_acquire() {
   std::filesystem::remove_all(dir, ec);
   return f;
 }
+// Geometric mean over the four motion-estimation kernels of reference time / Highway
+// time, on what the EM gives them: a 640x480 frame, a 12,000-pixel support (the link
+// motion cap), a full row, 13 labels.
+double warp_kernels_speedup() {
+  const int w = 640, h = 480;
+  static cv::Mat image(h, w, CV_32F), gx(h, w, CV_32F), gy(h, w, CV_32F);
+  cv::randu(image, 0.0f, 255.0f);
+  cv::randu(gx, -20.0f, 20.0f);
+  cv::randu(gy, -20.0f, 20.0f);
+  auto plane = [](const cv::Mat& m) {
+    return kernels::PlaneF{m.ptr<float>(), m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step1())};
+  };
+  static std::vector<float> x, y, value, weight, row(w), out(w);
+  cv::RNG rng(5);
+  x.clear();
+  y.clear();
+  value.clear();
+  weight.clear();
+  for (int i = 0; i < 12000; ++i) {
+    x.push_back(static_cast<float>(rng.uniform(0.0, w - 1.0)));
+    y.push_back(static_cast<float>(rng.uniform(0.0, h - 1.0)));
+    value.push_back(static_cast<float>(rng.uniform(0.0, 255.0)));
+    weight.push_back(1.0f);
+  }
+  for (float& v : row) v = static_cast<float>(rng.uniform(0.0, 255.0));
+  const kernels::Support support{x.data(), y.data(), value.data(), weight.data(), x.size()};
+  const kernels::AffineF m{1.01f, 0.02f, -0.02f, 0.99f, 1.5f, -0.7f};
+  constexpr int kLabels = 13;
+  static std::vector<cv::Mat> ll(kLabels), q(kLabels), next(kLabels);
+  static std::vector<const float*> llp(kLabels), qp(kLabels);
+  static std::vector<float*> np(kLabels);
+  for (int k = 0; k < kLabels; ++k) {
+    ll[k].create(h, w, CV_32F);
+    q[k].create(h, w, CV_32F);
+    next[k].create(h, w, CV_32F);
+    cv::randu(ll[k], -40.0f, 0.0f);
+    cv::randu(q[k], 0.0f, 1.0f);
+    llp[k] = ll[k].ptr<float>();
+    qp[k] = q[k].ptr<float>();
+    np[k] = next[k].ptr<float>();
+  }
+  const kernels::LabelPlanes labels{llp.data(), qp.data(), np.data(), kLabels, w, h, w};
+  const kernels::PlaneF pi = plane(image), px = plane(gx), py = plane(gy);
+  const char* names[] = {"loglik_row", "huber_cost", "gauss_newton", "mean_field_row"};
+  for (int kind = 0; kind < 4; ++kind)
+    for (bool simd : {true, false}) {
+      const std::string name = std::string(names[kind]) + (simd ? "/hwy" : "/reference");
+      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) {
+        for (auto _ : st) {
+          switch (kind) {
+            case 0:
+              for (int r = 0; r < 16; ++r)
+                (simd ? kernels::gaussian_loglik_row : kernels::gaussian_loglik_row_reference)(
+                    row.data(), 30 * r, w, pi, m, -2.5f, 0.02f, -5.5f, out.data());
+              break;
+            case 1:
+              benchmark::DoNotOptimize(
+                  (simd ? kernels::huber_cost : kernels::huber_cost_reference)(support, pi, m, 6.0f));
+              break;
+            case 2: {
+              kernels::NormalEquations ne;
+              (simd ? kernels::gauss_newton_sums : kernels::gauss_newton_sums_reference)(support, pi, px, py, m, 6.0f,
+                                                                                         &ne);
+              benchmark::DoNotOptimize(ne);
+              break;
+            }
+            default:
+              for (int r = 0; r < 16; ++r)
+                (simd ? kernels::mean_field_row : kernels::mean_field_row_reference)(labels, 30 * r, 1.2f);
+          }
+          benchmark::ClobberMemory();
+        }
+      })->MinTime(0.2);
+    }
+  CollectingReporter rep;
+  benchmark::RunSpecifiedBenchmarks(&rep);
+  benchmark::ClearRegisteredBenchmarks();
+  double log_sum = 0.0;
+  for (const char* n : names)
+    log_sum += std::log(rep.ns.at(std::string(n) + "/reference") / rep.ns.at(std::string(n) + "/hwy"));
+  return std::exp(log_sum / 4);
+}
 
 }  // namespace
 
@@ -155,15 +242,19 @@ int run_bench(int argc, char** argv) {
   benchmark::Initialize(&bargc, bargv);
 
   const double speedup = convert_speedup();
+  const double warp_speedup = warp_kernels_speedup();
   const AcquireFigures acq = bench_acquire();
   if (args.flag("json")) {
     nlohmann::ordered_json j;
     j["convert_speedup_vs_scalar"] = speedup;
+    j["warp_kernels_speedup_vs_scalar"] = warp_speedup;
     j["acquire_s"] = acq.seconds;
     j["acquire_peak_mib"] = acq.peak_mib;
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("convert_speedup_vs_scalar  %.2f x  (Highway vs scalar reference, 640x480 YUYV/NV12/BGR24)\n", speedup);
+    std::printf("warp_kernels_speedup_vs_scalar %.2f x  (E-step row, Huber cost, Gauss-Newton sums, mean field)\n",
+                warp_speedup);
     std::printf("acquire_s                  %.2f s  (upper-body, 60 frames 640x480, one thread; %d joints)\n",
                 acq.seconds, acq.joints);
     std::printf("acquire_peak_mib           %.1f MiB (rise of peak RSS during acquisition)\n", acq.peak_mib);
