@@ -324,8 +324,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   }
   // Every link now has a motion over the whole window: its pixels are judged again by it.
   report("refining supports", 0.85);
-  const long moved =
-      refine_link_supports(w, ref, std::max(16, min_area), o.refine, o.link_motion, unassigned, &r.links);
+  RefineOptions refine = o.refine;
+  if (!refine.trace) refine.trace = o.trace;
+  const long moved = refine_link_supports(w, ref, std::max(16, min_area), refine, o.link_motion, unassigned, &r.links);
   trace(o, "refinement moved %ld pixels between links", moved);
   if (moved > 0) {
     std::stable_sort(r.links.begin(), r.links.end(),

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -98,6 +99,13 @@ void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o
       for (int b = 0; b < L; ++b) {
         if (b == a || (*links)[b].shape.area < (*links)[a].shape.area || cv::countNonZero(near & (*links)[b].mask) == 0)
           continue;
+        if (o.trace) {
+          char line[160];
+          std::snprintf(line, sizeof line,
+                        "refine: link %d (%.0f px) costs %.1f under its motion, %.1f under link %d's", a,
+                        (*links)[a].shape.area, own / n, other[b] / n, b);
+          o.trace(line);
+        }
         if (other[b] / n <= o.explained_ratio * (own / n) + o.explained_slack) {
           // One body: its motion re-estimated on the whole support, from the larger's.
           std::vector<Link> one(1, (*links)[b]);

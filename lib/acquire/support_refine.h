@@ -12,6 +12,7 @@
 // the new supports.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "acquire/links.h"
@@ -30,7 +31,8 @@ struct RefineOptions {
   // A link is part of a larger neighbour when the neighbour's motion explains its pixels
   // within this ratio (and slack, gray levels per frame) of its own motion.
   double explained_ratio = 1.1;
-  double explained_slack = 0.5;
+  double explained_slack = 1.0;
+  std::function<void(const char* line)> trace;  // each merge test's figures; may be empty
 };
 
 /// Re-assigns the pixels of `links` (and the unassigned pixels in `unassigned`, CV_8U,

@@ -121,5 +121,31 @@ INSTANTIATE_TEST_SUITE_P(
                           "noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false}),
     [](const ::testing::TestParamInfo<SceneCase>& i) { return std::string(i.param.name); });
 
+// The real recording of ../shared/data (NTU RGB+D sample A001, a person raising a cup,
+// 1920x1080): cut to a 640x480 kiosk framing around the person, the window of the
+// drinking motion gives either a model or one line saying why not, never a crash, a
+// hang or a half-written model. What it finds is reported in the issue notes.
+TEST(AcquireCli, RealRecordingGivesAModelOrAReason) {
+  const std::string video = std::string(MN_SHARED_DIR) + "/data/video/ntu-rgbd-sample/S001C001P001R001A001_rgb.avi";
+  if (!fs::exists(video)) GTEST_SKIP() << video << " is absent (../shared/data not here)";
+  TempDir d("acq_ntu");
+  const std::string model = d / "model.json";
+  const RunResult a = run_marionette({"acquire", video, "--crop", "730,300,640,480", "--frames", "103", "--ref", "45",
+                                      "--out", model, "--overlay-out", d / "overlay.png", "--quiet"});
+  ASSERT_TRUE(a.exit_code == 0 || a.exit_code == 1) << a.err;
+  if (a.exit_code == 0) {
+    EXPECT_TRUE(fs::exists(model));
+    EXPECT_NE(a.out.find("model written"), std::string::npos) << a.out;
+  } else {
+    EXPECT_FALSE(fs::exists(model));
+    EXPECT_NE(a.err.find("acquisition failed: "), std::string::npos) << a.err;
+  }
+  EXPECT_TRUE(fs::exists(d / "overlay.png"));
+  // A crop outside the frame is a usage error naming the option.
+  const RunResult bad = run_marionette({"acquire", video, "--crop", "1800,0,640,480", "--out", model});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--crop"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace mn::testing

@@ -21,11 +21,24 @@
 namespace mn::tools {
 namespace fs = std::filesystem;
 
-acquire::FrameWindow read_window(const std::string& input, int max_frames) {
+acquire::FrameWindow read_window(const std::string& input, int max_frames, cv::Size size, cv::Rect crop) {
   auto src = FrameSource::open(input);
   acquire::FrameWindow w;
   cv::Mat bgr;
   while (w.size() < max_frames && src->next(&bgr)) {
+    if (crop.area() > 0) {
+      if ((crop & cv::Rect(0, 0, bgr.cols, bgr.rows)) != crop)
+        throw UsageError("--crop " + std::to_string(crop.width) + "x" + std::to_string(crop.height) + " at (" +
+                         std::to_string(crop.x) + ", " + std::to_string(crop.y) + ") leaves the " +
+                         std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + " frame");
+      bgr = bgr(crop).clone();
+    }
+    // A recording made at another size is scaled to the one the camera would deliver.
+    if (size.width > 0 && bgr.size() != size) {
+      cv::Mat scaled;
+      cv::resize(bgr, scaled, size, 0, 0, cv::INTER_AREA);
+      bgr = scaled;
+    }
     cv::Mat gray(bgr.rows, bgr.cols, CV_8UC1), rgb(bgr.rows, bgr.cols, CV_8UC3);
     FrameView f;
     f.format = PixelFormat::kBgr24;
@@ -73,7 +86,7 @@ cv::Mat draw_overlay(const cv::Mat& ref_rgb, const acquire::AcquireResult& r) {
 }
 
 int run_acquire(int argc, char** argv) {
-  const Args args(argc, argv, {"out", "layers", "ref", "frames", "labels-out", "overlay-out"},
+  const Args args(argc, argv, {"out", "layers", "ref", "frames", "crop", "size", "labels-out", "overlay-out"},
                   {"quiet", "verbose", "no-split", "no-refine"});
   args.expect_positional(1, "INPUT (a frames directory or a video file)");
   const std::string input = args.positional()[0];
@@ -84,7 +97,24 @@ int run_acquire(int argc, char** argv) {
     o.layers = static_cast<int>(args.integer("layers", 0, 2, 16));
   }
   const int max_frames = static_cast<int>(args.integer("frames", 60, 3, 100000));
-  const auto window = read_window(input, max_frames);
+  cv::Size size;
+  if (const auto v = args.value("size")) {
+    int sw = 0, sh = 0;
+    char x = 0, rest = 0;
+    if (std::sscanf(v->c_str(), "%d%c%d%c", &sw, &x, &sh, &rest) != 3 || x != 'x' || sw < 16 || sh < 16 || sw > 8192 ||
+        sh > 8192)
+      throw UsageError("--size wants WIDTHxHEIGHT (16..8192 each), got '" + *v + "'");
+    size = {sw, sh};
+  }
+  cv::Rect crop;
+  if (const auto v = args.value("crop")) {
+    char rest = 0;
+    if (std::sscanf(v->c_str(), "%d,%d,%d,%d%c", &crop.x, &crop.y, &crop.width, &crop.height, &rest) != 4 ||
+        crop.x < 0 || crop.y < 0 || crop.width < 16 || crop.height < 16)
+      throw UsageError("--crop wants X,Y,WIDTH,HEIGHT (a rectangle of at least 16x16 inside the frame), got '" + *v +
+                       "'");
+  }
+  const auto window = read_window(input, max_frames, size, crop);
   if (args.has("no-split")) o.split.max_splits = 0;
   if (args.has("no-refine")) o.refine.rounds = 0;
   if (args.flag("verbose")) o.trace = [](const char* line) { std::fprintf(stderr, "acquire: %s\n", line); };

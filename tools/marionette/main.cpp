@@ -27,7 +27,9 @@ const Command kCommands[] = {
      "[--same-sleeve] [--blank START:COUNT] [--ref N]   scenes: upper-body, walker-leg, arm, sway, zoom",
      mn::tools::run_synth},
     {"acquire",
-     "acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N] [--labels-out PNG] [--overlay-out PNG] "
+     "acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N] [--crop X,Y,W,H] [--size WxH] "
+     "[--labels-out PNG] "
+     "[--overlay-out PNG] "
      "[--no-split] [--verbose] [--quiet]",
      mn::tools::run_acquire},
     {"bench", "bench [--json]   speed and memory measured in this run, one core", mn::tools::run_bench},
