@@ -28,15 +28,6 @@ const char* failure_str(Failure f) {
 
 namespace {
 
-// One line for the caller's log, when it asked for one.
-template <typename... A>
-void trace(const AcquireOptions& o, const char* fmt, A... args) {
-  if (!o.trace) return;
-  char line[256];
-  std::snprintf(line, sizeof line, fmt, args...);
-  o.trace(line);
-}
-
 AcquireResult fail(AcquireResult r, Failure f, std::string why) {
   r.failure = f;
   r.reason = std::move(why);
@@ -245,8 +236,8 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     const cv::Moments mo = cv::moments(h.support, true);
     const Vec2 c{mo.m10 / std::max(1.0, mo.m00), mo.m01 / std::max(1.0, mo.m00)};
     const Vec2 d = h.motion[nf - 1].apply(c) - c;
-    trace(o, "hypothesis %zu: area %.0f centre (%.0f, %.0f) moves (%.2f, %.2f) px by frame +%d", hyp.size() - 1, h.area,
-          c.x, c.y, d.x, d.y, nf);
+    tracef(o.trace, "hypothesis %zu: area %.0f centre (%.0f, %.0f) moves (%.2f, %.2f) px by frame +%d", hyp.size() - 1,
+           h.area, c.x, c.y, d.x, d.y, nf);
   }
   for (int k = 0; k < clusters.k; ++k) {
     std::vector<Vec2> members;
@@ -264,7 +255,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "everything moved as one region: move your arms relative to your body");
   const int K = static_cast<int>(hyp.size());
-  trace(o, "%d layer hypotheses (%d track clusters)", K, clusters.k);
+  tracef(o.trace, "%d layer hypotheses (%d track clusters)", K, clusters.k);
   std::vector<std::vector<Affine2>> init_fwd(K), init_bwd(K);
   for (int k = 0; k < K; ++k) {
     init_fwd[k].assign(hyp[k].begin(), hyp[k].begin() + nf);
@@ -283,9 +274,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   r.labels = combine_labels(fwd_labels, bwd_labels);
   if (o.trace)
     for (int k = -1; k < K; ++k)
-      trace(o, "layer %d: %d px forward, %d backward, %d after merging and intersecting; sigma %.1f / %.1f", k,
-            cv::countNonZero(pass_labels(forward) == k), cv::countNonZero(pass_labels(backward) == k),
-            cv::countNonZero(r.labels == k), k >= 0 ? forward.sigma[k] : 0.0, k >= 0 ? backward.sigma[k] : 0.0);
+      tracef(o.trace, "layer %d: %d px forward, %d backward, %d after merging and intersecting; sigma %.1f / %.1f", k,
+             cv::countNonZero(pass_labels(forward) == k), cv::countNonZero(pass_labels(backward) == k),
+             cv::countNonZero(r.labels == k), k >= 0 ? forward.sigma[k] : 0.0, k >= 0 ? backward.sigma[k] : 0.0);
 
   // The EM's motions seed the link motions at the pass frames; the track clusters'
   // cannot, since layers no longer correspond to clusters.
@@ -327,7 +318,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   RefineOptions refine = o.refine;
   if (!refine.trace) refine.trace = o.trace;
   const long moved = refine_link_supports(w, ref, std::max(16, min_area), refine, o.link_motion, unassigned, &r.links);
-  trace(o, "refinement moved %ld pixels between links", moved);
+  tracef(o.trace, "refinement moved %ld pixels between links", moved);
   if (moved > 0) {
     std::stable_sort(r.links.begin(), r.links.end(),
                      [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });

@@ -17,6 +17,7 @@
 #include "acquire/links.h"
 #include "acquire/motion_hypotheses.h"
 #include "acquire/support_refine.h"
+#include "acquire/trace.h"
 #include "acquire/track_cluster.h"
 #include "acquire/tree.h"
 #include "acquire/window.h"
@@ -59,7 +60,7 @@ struct AcquireOptions {
   TreeParams tree;
   /// Called with one line on each decision worth knowing when a result surprises
   /// (hypotheses, layer sizes, why a link was or was not split); may be empty.
-  std::function<void(const char* line)> trace;
+  TraceFn trace;
   /// Called with a stage name and the overall fraction done (0..1); may be empty.
   std::function<void(const char* stage, double done)> progress;
 };

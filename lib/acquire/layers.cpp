@@ -33,15 +33,6 @@ struct Level {
   std::vector<GradImage> frames;  // one per pass frame
 };
 
-kernels::PlaneF plane_of(const cv::Mat& m) {
-  return {m.ptr<float>(), m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step1())};
-}
-
-kernels::AffineF affine_f(const Affine2& m) {
-  return {static_cast<float>(m.a11), static_cast<float>(m.a12), static_cast<float>(m.a21),
-          static_cast<float>(m.a22), static_cast<float>(m.tx),  static_cast<float>(m.ty)};
-}
-
 // Residual log-likelihood sum_f log N(r_if; sigma_i) of Eq. 3 for every pixel of one
 // layer, with frames where the warped point leaves the image counted at the outlier
 // density so that leaving the frame favours no layer.

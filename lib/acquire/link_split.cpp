@@ -68,20 +68,6 @@ void drop_runaway_frames(int ref, const Vec2& centre, const SplitOptions& o, Mot
   }
 }
 
-// One line for the caller's log, when it asked for one.
-template <typename... A>
-void trace(const SplitOptions& o, const char* fmt, A... args) {
-  if (!o.trace) return;
-  char line[256];
-  std::snprintf(line, sizeof line, fmt, args...);
-  o.trace(line);
-}
-
-cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
-  const int dx = static_cast<int>(r.width * by) + 8, dy = static_cast<int>(r.height * by) + 8;
-  return cv::Rect(r.x - dx, r.y - dy, r.width + 2 * dx, r.height + 2 * dy) & cv::Rect(cv::Point(0, 0), bounds);
-}
-
 // Tries to split one part off link `i`; true when it did.
 bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions& o, const LinkMotionOptions& mo,
                 std::size_t i, bool pseudo, std::vector<Link>* links) {
@@ -175,7 +161,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     }
     const Vec2 centre = shape_from_mask(part).mean;
     if (lost) {
-      trace(o, "split: link %zu part at (%.0f, %.0f): lost its own motion", i, centre.x, centre.y);
+      tracef(o.trace, "split: link %zu part at (%.0f, %.0f): lost its own motion", i, centre.x, centre.y);
       continue;
     }
 
@@ -183,8 +169,8 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     const double cost_link = cv::mean(a.cost, part)[0];
     const double cost_part = cv::mean(b.cost, part)[0];
     if (!(cost_part <= o.max_cost_ratio * cost_link)) {
-      trace(o, "split: link %zu part at (%.0f, %.0f) area %d: own motion costs %.1f, the link's %.1f: no better", i,
-            centre.x, centre.y, cv::countNonZero(part), cost_part, cost_link);
+      tracef(o.trace, "split: link %zu part at (%.0f, %.0f) area %d: own motion costs %.1f, the link's %.1f: no better",
+             i, centre.x, centre.y, cv::countNonZero(part), cost_part, cost_link);
       continue;
     }
     std::vector<Vec2> pts;
@@ -198,19 +184,20 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     }
     const double apart = motion_disagreement(ma, mb, pts);
     if (apart < o.min_apart_px) {
-      trace(o, "split: link %zu part at (%.0f, %.0f): moves with the link (%.1f px)", i, centre.x, centre.y, apart);
+      tracef(o.trace, "split: link %zu part at (%.0f, %.0f): moves with the link (%.1f px)", i, centre.x, centre.y,
+             apart);
       continue;
     }
     const cv::Mat& new_part = part;
     const cv::Mat rest = pick_component(link.mask & ~new_part, nullptr);
     // The rest of the unassigned pseudo-link is dropped after, so its size does not matter.
     if (cv::countNonZero(new_part) < min_area || (!pseudo && cv::countNonZero(rest) < min_area)) {
-      trace(o, "split: link %zu part at (%.0f, %.0f): too small (%d px, rest %d)", i, centre.x, centre.y,
-            cv::countNonZero(new_part), cv::countNonZero(rest));
+      tracef(o.trace, "split: link %zu part at (%.0f, %.0f): too small (%d px, rest %d)", i, centre.x, centre.y,
+             cv::countNonZero(new_part), cv::countNonZero(rest));
       continue;
     }
-    trace(o, "split: link %zu%s: part at (%.0f, %.0f) area %d, cost %.1f -> %.1f, apart %.1f px", i,
-          pseudo ? " (unassigned)" : "", centre.x, centre.y, cv::countNonZero(new_part), cost_link, cost_part, apart);
+    tracef(o.trace, "split: link %zu%s: part at (%.0f, %.0f) area %d, cost %.1f -> %.1f, apart %.1f px", i,
+           pseudo ? " (unassigned)" : "", centre.x, centre.y, cv::countNonZero(new_part), cost_link, cost_part, apart);
 
     // Both links with their final supports, their motions re-estimated from the ones
     // above (the pseudo-link of unassigned pixels only gives its pixels up).

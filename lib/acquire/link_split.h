@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "acquire/links.h"
+#include "acquire/trace.h"
 #include "acquire/window.h"
 
 namespace mn::acquire {
@@ -33,7 +34,7 @@ struct SplitOptions {
   double min_gain = 0.5;           // gray levels per frame by which the part's motion must explain a pixel better
   int smooth_px = 11;              // box over which the per-pixel evidence is averaged when sharing pixels out
   int max_splits = 6;              // in all, a guard against runaway splitting of a noisy window
-  std::function<void(const char* line)> trace;  // why each candidate part was taken or not; may be empty
+  TraceFn trace;                   // why each candidate part was taken or not; may be empty
 };
 
 /// Splits the links of `links` (motions already estimated over the window) whose

@@ -67,8 +67,6 @@ Affine2 affine_from_level(const Affine2& m, int level) {
   return compose(*s.inverse(), compose(m, s));
 }
 
-namespace {
-
 kernels::PlaneF plane_of(const cv::Mat& m) {
   return {m.ptr<float>(), m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step1())};
 }
@@ -77,6 +75,8 @@ kernels::AffineF affine_f(const Affine2& m) {
   return {static_cast<float>(m.a11), static_cast<float>(m.a12), static_cast<float>(m.a21),
           static_cast<float>(m.a22), static_cast<float>(m.tx),  static_cast<float>(m.ty)};
 }
+
+namespace {
 
 Affine2 apply_step(const Affine2& m, const Eigen::Matrix<double, 6, 1>& d, double a) {
   return {m.a11 + a * d[0], m.a12 + a * d[1], m.a21 + a * d[2], m.a22 + a * d[3], m.tx + a * d[4], m.ty + a * d[5]};

@@ -32,6 +32,10 @@ std::vector<GradImage> grad_pyramid(const cv::Mat& gray8u, int levels);
 /// The same for RGB (CV_8UC3 -> CV_32FC3), without gradients.
 std::vector<cv::Mat> color_pyramid(const cv::Mat& rgb8u, int levels);
 
+/// The views the kernels read: a CV_32F image as a plane, an affine in float.
+kernels::PlaneF plane_of(const cv::Mat& image32f);
+kernels::AffineF affine_f(const Affine2& m);
+
 /// A motion of level-0 coordinates expressed at pyramid level `level` (pyrDown maps a
 /// pixel centre x to (x + 0.5) / 2 - 0.5), and back.
 Affine2 affine_to_level(const Affine2& m, int level);

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -12,11 +11,6 @@
 
 namespace mn::acquire {
 namespace {
-
-cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
-  const int dx = static_cast<int>(r.width * by) + 8, dy = static_cast<int>(r.height * by) + 8;
-  return cv::Rect(r.x - dx, r.y - dy, r.width + 2 * dx, r.height + 2 * dy) & cv::Rect(cv::Point(0, 0), bounds);
-}
 
 // Mean residual per compared frame of one link's motion, averaged over a box, inside
 // its region of interest (infinite where nothing was compared).
@@ -99,13 +93,8 @@ void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o
       for (int b = 0; b < L; ++b) {
         if (b == a || (*links)[b].shape.area < (*links)[a].shape.area || cv::countNonZero(near & (*links)[b].mask) == 0)
           continue;
-        if (o.trace) {
-          char line[160];
-          std::snprintf(line, sizeof line,
-                        "refine: link %d (%.0f px) costs %.1f under its motion, %.1f under link %d's", a,
-                        (*links)[a].shape.area, own / n, other[b] / n, b);
-          o.trace(line);
-        }
+        tracef(o.trace, "refine: link %d (%.0f px) costs %.1f under its motion, %.1f under link %d's", a,
+               (*links)[a].shape.area, own / n, other[b] / n, b);
         if (other[b] / n <= o.explained_ratio * (own / n) + o.explained_slack) {
           // One body: its motion re-estimated on the whole support, from the larger's.
           std::vector<Link> one(1, (*links)[b]);

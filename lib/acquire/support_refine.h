@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "acquire/links.h"
+#include "acquire/trace.h"
 #include "acquire/window.h"
 
 namespace mn::acquire {
@@ -32,7 +33,7 @@ struct RefineOptions {
   // within this ratio (and slack, gray levels per frame) of its own motion.
   double explained_ratio = 1.1;
   double explained_slack = 1.0;
-  std::function<void(const char* line)> trace;  // each merge test's figures; may be empty
+  TraceFn trace;  // each merge test's figures; may be empty
 };
 
 /// Re-assigns the pixels of `links` (and the unassigned pixels in `unassigned`, CV_8U,

@@ -38,4 +38,9 @@ ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, c
   return r;
 }
 
+cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
+  const int dx = static_cast<int>(r.width * by) + 8, dy = static_cast<int>(r.height * by) + 8;
+  return cv::Rect(r.x - dx, r.y - dy, r.width + 2 * dx, r.height + 2 * dy) & cv::Rect(cv::Point(0, 0), bounds);
+}
+
 }  // namespace mn::acquire

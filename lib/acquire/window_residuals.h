@@ -20,4 +20,8 @@ struct ResidualMaps {
 ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, const cv::Rect& roi,
                            const MotionTrack& m, const std::vector<int>& frames, double tau, double cap);
 
+/// `r` grown by `by` of its size plus 8 px on every side, clipped to `bounds`: the
+/// neighbourhood in which a link's pixels are compared with its neighbours'.
+cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds);
+
 }  // namespace mn::acquire

@@ -53,6 +53,17 @@ class CollectingReporter : public benchmark::BenchmarkReporter {
   std::map<std::string, double> ns;
 };
 
+// Runs the registered benchmarks, each NAME as NAME/hwy and NAME/reference, and returns
+// the geometric mean over names of reference time / Highway time, both measured now.
+double run_and_compare(const std::vector<std::string>& names) {
+  CollectingReporter rep;
+  benchmark::RunSpecifiedBenchmarks(&rep);
+  benchmark::ClearRegisteredBenchmarks();
+  double log_sum = 0.0;
+  for (const std::string& n : names) log_sum += std::log(rep.ns.at(n + "/reference") / rep.ns.at(n + "/hwy"));
+  return std::exp(log_sum / static_cast<double>(names.size()));
+}
+
 struct Frame {
   PixelFormat format;
   std::vector<std::uint8_t> bytes;
@@ -88,18 +99,9 @@ double convert_speedup() {
       })->MinTime(0.2);
     }
   }
-  CollectingReporter rep;
-  benchmark::RunSpecifiedBenchmarks(&rep);
-  benchmark::ClearRegisteredBenchmarks();
-  double log_sum = 0.0;
-  int n = 0;
-  for (const Frame& f : frames) {
-    const std::string base = pixel_format_str(f.format);
-    const double simd = rep.ns.at(base + "/hwy"), ref = rep.ns.at(base + "/reference");
-    log_sum += std::log(ref / simd);
-    ++n;
-  }
-  return std::exp(log_sum / n);
+  std::vector<std::string> names;
+  for (const Frame& f : frames) names.push_back(pixel_format_str(f.format));
+  return run_and_compare(names);
 }
 
 double peak_rss_mib() {
@@ -221,13 +223,7 @@ double warp_kernels_speedup() {
         }
       })->MinTime(0.2);
     }
-  CollectingReporter rep;
-  benchmark::RunSpecifiedBenchmarks(&rep);
-  benchmark::ClearRegisteredBenchmarks();
-  double log_sum = 0.0;
-  for (const char* n : names)
-    log_sum += std::log(rep.ns.at(std::string(n) + "/reference") / rep.ns.at(std::string(n) + "/hwy"));
-  return std::exp(log_sum / 4);
+  return run_and_compare({std::begin(names), std::end(names)});
 }
 
 }  // namespace
