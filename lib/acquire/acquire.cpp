@@ -263,20 +263,37 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   }
 
   report("segmenting layers (forward)", 0.25);
-  const LayerPass forward = segment_layers(w, ref, fwd, init_fwd, o.em);
+  LayerPass forward = segment_layers(w, ref, fwd, init_fwd, o.em);
+  // The forward pass is kept as its labels and, for seeding the backward pass, its
+  // posteriors at the coarsest level (where that pass starts): the full-resolution
+  // planes would double the peak memory while the backward pass runs.
+  cv::Mat fwd_labels = pass_labels(forward);
+  std::vector<cv::Mat> seed_lambda;
+  {
+    cv::Size coarse(w.width(), w.height());
+    for (int l = 1; l < o.em.levels; ++l) coarse = {(coarse.width + 1) / 2, (coarse.height + 1) / 2};
+    for (const cv::Mat& m : forward.lambda) {
+      cv::Mat small;
+      cv::resize(m, small, coarse, 0, 0, cv::INTER_AREA);
+      seed_lambda.push_back(small);
+    }
+    forward.lambda.clear();
+  }
   report("segmenting layers (backward)", 0.45);
   // The backward pass starts from the forward posteriors: the same region keeps the
   // same layer, and only what occlusion changes moves.
-  const LayerPass backward = segment_layers(w, ref, bwd, init_bwd, o.em, &forward.lambda);
-  cv::Mat fwd_labels = pass_labels(forward), bwd_labels = pass_labels(backward);
+  LayerPass backward = segment_layers(w, ref, bwd, init_bwd, o.em, &seed_lambda);
+  cv::Mat bwd_labels = pass_labels(backward);
+  backward.lambda.clear();
+  const cv::Mat fwd_raw = fwd_labels.clone(), bwd_raw = bwd_labels.clone();  // for the trace
   match_backward_layers(fwd_labels, K, &bwd_labels);
   merge_equal_layers(w, ref, forward, backward, o.hypotheses.global_merge_px, &fwd_labels, &bwd_labels);
   r.labels = combine_labels(fwd_labels, bwd_labels);
   if (o.trace)
     for (int k = -1; k < K; ++k)
       tracef(o.trace, "layer %d: %d px forward, %d backward, %d after merging and intersecting; sigma %.1f / %.1f", k,
-             cv::countNonZero(pass_labels(forward) == k), cv::countNonZero(pass_labels(backward) == k),
-             cv::countNonZero(r.labels == k), k >= 0 ? forward.sigma[k] : 0.0, k >= 0 ? backward.sigma[k] : 0.0);
+             cv::countNonZero(fwd_raw == k), cv::countNonZero(bwd_raw == k), cv::countNonZero(r.labels == k),
+             k >= 0 ? forward.sigma[k] : 0.0, k >= 0 ? backward.sigma[k] : 0.0);
 
   // The EM's motions seed the link motions at the pass frames; the track clusters'
   // cannot, since layers no longer correspond to clusters.

@@ -72,15 +72,14 @@ void add_shape_color(const Level& lv, const LayerModel& m, double shape_w, doubl
 }
 
 // Mean-field E-step: lambda_k(x) proportional to L_k(x) exp(beta * sum of the
-// neighbours' lambda_k), iterated (the MRF prior of [5]). `scratch` holds the next
-// sweep's planes and is kept by the caller, so that no sweep allocates.
-void mean_field(const std::vector<cv::Mat>& loglik, int sweeps, double beta, std::vector<cv::Mat>* lambda,
-                std::vector<cv::Mat>* scratch) {
+// neighbours' lambda_k), iterated (the MRF prior of [5]). Each sweep reads the previous
+// one's posteriors only (a Jacobi sweep); it writes row y back once row y + 1 no longer
+// needs it, so two rows of scratch per label do instead of a second set of planes.
+void mean_field(const std::vector<cv::Mat>& loglik, int sweeps, double beta, std::vector<cv::Mat>* lambda) {
   const int n = static_cast<int>(loglik.size());
   const int h = loglik[0].rows, w = loglik[0].cols;
   const bool warm = lambda->size() == loglik.size() && (*lambda)[0].size() == loglik[0].size();
   if (!warm) lambda->assign(n, cv::Mat());
-  scratch->resize(n);
   // One continuous layout for every plane, as the kernel wants.
   for (int k = 0; k < n; ++k) {
     cv::Mat& q = (*lambda)[k];
@@ -88,21 +87,25 @@ void mean_field(const std::vector<cv::Mat>& loglik, int sweeps, double beta, std
       q = cv::Mat(h, w, CV_32F, cv::Scalar(1.0f / n));
     else if (!q.isContinuous())
       q = q.clone();
-    (*scratch)[k].create(h, w, CV_32F);
   }
+  std::vector<float> rows(static_cast<std::size_t>(2) * n * w);
   std::vector<const float*> llp(n), qp(n);
-  std::vector<float*> np(n);
-  for (int k = 0; k < n; ++k) llp[k] = loglik[k].ptr<float>();
+  std::vector<float*> out(n);
+  for (int k = 0; k < n; ++k) {
+    llp[k] = loglik[k].ptr<float>();
+    qp[k] = (*lambda)[k].ptr<float>();
+  }
+  auto row_of = [&](int y, int k) { return rows.data() + (static_cast<std::size_t>(y % 2) * n + k) * w; };
   for (int s = 0; s <= sweeps; ++s) {
     // The first sweep of a cold start is the likelihood alone.
     const float b = static_cast<float>(s == 0 && !warm ? 0.0 : beta);
-    for (int k = 0; k < n; ++k) {
-      qp[k] = (*lambda)[k].ptr<float>();
-      np[k] = (*scratch)[k].ptr<float>();
+    for (int y = 0; y < h; ++y) {
+      for (int k = 0; k < n; ++k) out[k] = row_of(y, k);
+      kernels::mean_field_row({llp.data(), qp.data(), out.data(), n, w, h, w}, y, b);
+      if (y > 0)
+        for (int k = 0; k < n; ++k) std::copy_n(row_of(y - 1, k), w, (*lambda)[k].ptr<float>(y - 1));
     }
-    const kernels::LabelPlanes planes{llp.data(), qp.data(), np.data(), n, w, h, w};
-    for (int y = 0; y < h; ++y) kernels::mean_field_row(planes, y, b);
-    std::swap(*lambda, *scratch);
+    for (int k = 0; k < n; ++k) std::copy_n(row_of(h - 1, k), w, (*lambda)[k].ptr<float>(h - 1));
   }
 }
 
@@ -218,8 +221,8 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
       }
     std::vector<LayerModel> models(K);
     bool have_models = false;
-    std::vector<cv::Mat> ll, scratch;  // reused by every E-step of this level
-    PixelArrays px;                    // and by every layer's M-step
+    std::vector<cv::Mat> ll;  // reused by every E-step of this level
+    PixelArrays px;           // and by every layer's M-step
     auto e_step = [&]() {
       ll.resize(K + 1);
       for (int k = 0; k < K; ++k) {
@@ -234,7 +237,7 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
       if (have_models && o.use_color) out += -o.color_weight * 3.0 * std::log(256.0);
       ll[K].create(L.h, L.w, CV_32F);
       ll[K].setTo(static_cast<float>(out));
-      mean_field(ll, o.mrf_iterations, o.mrf_beta, &lambda, &scratch);
+      mean_field(ll, o.mrf_iterations, o.mrf_beta, &lambda);
     };
     if (lambda.empty()) e_step();
     const int iters = l < static_cast<int>(o.iterations.size()) ? o.iterations[l] : o.iterations.back();

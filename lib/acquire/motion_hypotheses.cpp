@@ -15,7 +15,7 @@ namespace {
 // The sums a least-squares affine fit needs, for points p moved to q: regions are fitted
 // from the sums of their blocks' sums, so refitting a growing region costs nothing.
 struct Moments {
-  double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0, u = 0, v = 0, ux = 0, uy = 0, vx = 0, vy = 0;
+  double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0, u = 0, v = 0, ux = 0, uy = 0, vx = 0, vy = 0, qq = 0;
   void add(const Vec2& p, const Vec2& q) {
     n += 1;
     x += p.x;
@@ -29,11 +29,17 @@ struct Moments {
     uy += q.x * p.y;
     vx += q.y * p.x;
     vy += q.y * p.y;
+    qq += q.x * q.x + q.y * q.y;
   }
   Moments& operator+=(const Moments& o) {
     n += o.n, x += o.x, y += o.y, xx += o.xx, xy += o.xy, yy += o.yy;
-    u += o.u, v += o.v, ux += o.ux, uy += o.uy, vx += o.vx, vy += o.vy;
+    u += o.u, v += o.v, ux += o.ux, uy += o.uy, vx += o.vx, vy += o.vy, qq += o.qq;
     return *this;
+  }
+  // sum |q - a(p)|^2 for the least-squares fit `a` of these points: the residual is
+  // orthogonal to the fitted values, so it is sum |q|^2 - sum q . a(p).
+  double residual(const Affine2& a) const {
+    return qq - (a.a11 * ux + a.a12 * uy + a.tx * u + a.a21 * vx + a.a22 * vy + a.ty * v);
   }
   // The same solution as fit_affine() (centred normal equations); false when degenerate.
   bool fit(Affine2* a) const {
@@ -86,41 +92,38 @@ std::vector<MotionHypothesis> motion_hypotheses(const FrameWindow& w, int ref, c
                                                 const HypothesisOptions& o) {
   const int W = w.width(), H = w.height(), B = std::max(4, o.block);
   const int F = static_cast<int>(frames.size());
-  std::vector<cv::Mat> flows(F);
-  cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(o.dis_preset);
-  for (int f = 0; f < F; ++f) dis->calc(w.gray[ref], w.gray[frames[f]], flows[f]);
-
-  // Split: one affine per block and frame, from every other pixel's flow.
+  // Split: one affine per block and frame, from every other pixel's flow. The frames
+  // are taken one at a time, each flow field folded into the blocks' sums and dropped,
+  // so that only one field (2.4 MB at 640x480) is alive.
   const int nbx = W / B, nby = H / B;
   std::vector<Block> blocks(static_cast<std::size_t>(nbx) * nby);
-  std::vector<Vec2> pts;
-  std::vector<std::vector<Vec2>> moved(F);
   for (int by = 0; by < nby; ++by)
     for (int bx = 0; bx < nbx; ++bx) {
       Block& b = blocks[by * nbx + bx];
       b.bx = bx;
       b.by = by;
-      pts.clear();
-      for (int y = by * B; y < (by + 1) * B; y += 2)
-        for (int x = bx * B; x < (bx + 1) * B; x += 2) pts.push_back({double(x), double(y)});
-      const double x0 = bx * B, y0 = by * B, x1 = pts.back().x, y1 = pts.back().y;
+      const double x0 = bx * B, y0 = by * B, x1 = x0 + 2 * ((B - 1) / 2), y1 = y0 + 2 * ((B - 1) / 2);
       b.corners = {{x0, y0}, {x1, y0}, {x0, y1}, {x1, y1}};
       b.sums.assign(F, Moments{});
-      for (int f = 0; f < F; ++f) {
-        moved[f].clear();
-        for (const Vec2& p : pts) {
-          const cv::Point2f d = flows[f].at<cv::Point2f>(static_cast<int>(p.y), static_cast<int>(p.x));
-          moved[f].push_back({p.x + d.x, p.y + d.y});
-          b.sums[f].add(p, moved[f].back());
-        }
-      }
-      if (!fit_all(b.sums, &b.motion)) continue;
-      double sq = 0;
-      for (int f = 0; f < F; ++f)
-        for (std::size_t i = 0; i < pts.size(); ++i) sq += std::pow(norm(b.motion[f].apply(pts[i]) - moved[f][i]), 2);
-      b.rigid = std::sqrt(sq / (F * pts.size())) <= o.block_rms_px;
     }
-  flows.clear();
+  cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(o.dis_preset);
+  cv::Mat flow;
+  for (int f = 0; f < F; ++f) {
+    flow.release();  // DIS would take a flow it is given as its starting point
+    dis->calc(w.gray[ref], w.gray[frames[f]], flow);
+    for (Block& b : blocks)
+      for (int y = b.by * B; y < (b.by + 1) * B; y += 2)
+        for (int x = b.bx * B; x < (b.bx + 1) * B; x += 2) {
+          const cv::Point2f d = flow.at<cv::Point2f>(y, x);
+          b.sums[f].add({double(x), double(y)}, {x + double(d.x), y + double(d.y)});
+        }
+  }
+  for (Block& b : blocks) {
+    if (!fit_all(b.sums, &b.motion)) continue;
+    double sq = 0;
+    for (int f = 0; f < F; ++f) sq += b.sums[f].residual(b.motion[f]);
+    b.rigid = std::sqrt(std::max(0.0, sq) / (F * b.sums[0].n)) <= o.block_rms_px;
+  }
 
   // Merge by region growing: a neighbouring rigid block joins when it agrees with the
   // REGION's motion (refitted as it grows), not just with the block next to it, so that

@@ -73,12 +73,14 @@ void gauss_newton_sums_reference(const Support& s, const PlaneF& image, const Pl
                                  const AffineF& m, float c, NormalEquations* out);
 
 /// One mean-field sweep on row y of `labels` label planes (each `width` x `height`,
-/// stride `stride` floats): next_k(x) = softmax_k(loglik_k(x) + beta * (sum of the
-/// 4-neighbours' q_k)), neighbours outside the image counted as 0.
+/// stride `stride` floats): out_k(x) = softmax_k(loglik_k(x) + beta * (sum of the
+/// 4-neighbours' q_k)), neighbours outside the image counted as 0. The result goes to
+/// one row per label (`out`, `width` floats each), so that a sweep needs no second set
+/// of planes: the caller writes row y back once row y + 1 has been computed.
 struct LabelPlanes {
   const float* const* loglik = nullptr;  // [labels] planes
   const float* const* q = nullptr;       // [labels] current posteriors
-  float* const* next = nullptr;          // [labels] outputs
+  float* const* out = nullptr;           // [labels] rows receiving row y's result
   int labels = 0, width = 0, height = 0;
   std::ptrdiff_t stride = 0;
 };

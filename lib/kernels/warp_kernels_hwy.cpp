@@ -287,7 +287,7 @@ void MeanFieldRow(const LabelPlanes& p, int y, float beta) {
   int x = 1;
   // Interior blocks: both horizontal neighbours exist; the last one is shifted left to
   // end at w - 2 so that no lane reads past the row (overlapping lanes are recomputed
-  // from the same inputs, since next_k is a separate plane).
+  // from the same inputs, since the output rows are not the planes read).
   for (;;) {
     const int bx = std::min(x, w - 1 - n);
     VF best = hn::Set(df, -HUGE_VALF);
@@ -306,7 +306,7 @@ void MeanFieldRow(const LabelPlanes& p, int y, float beta) {
       hn::Store(e, df, a + k * n);
       z = hn::Add(z, e);
     }
-    for (int k = 0; k < p.labels; ++k) hn::StoreU(hn::Div(hn::Load(df, a + k * n), z), df, p.next[k] + row + bx);
+    for (int k = 0; k < p.labels; ++k) hn::StoreU(hn::Div(hn::Load(df, a + k * n), z), df, p.out[k] + bx);
     if (bx + n >= w - 1) break;
     x = bx + n;
   }

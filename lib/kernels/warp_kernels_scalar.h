@@ -49,7 +49,7 @@ inline void mean_field_pixel(const LabelPlanes& p, int y, int x, float beta) {
   }
   float z = 0.0f;
   for (int k = 0; k < p.labels; ++k) z += (a[k] = std::exp(a[k] - best));
-  for (int k = 0; k < p.labels; ++k) p.next[k][at] = a[k] / z;
+  for (int k = 0; k < p.labels; ++k) p.out[k][x] = a[k] / z;
 }
 
 }  // namespace mn::kernels::scalar

@@ -11,6 +11,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include <sys/resource.h>
+
 #include "acquire/acquire.h"
 #include "common/args.h"
 #include "common/frame_source.h"
@@ -126,10 +128,23 @@ int run_acquire(int argc, char** argv) {
   }
   Progress progress("acquire", 100);
   // Stage timings for --verbose: where the time goes.
-  std::vector<std::pair<std::string, double>> stages;
+  // Stage timings and the peak resident memory at each stage's end for --verbose:
+  // where the time and the memory go.
+  struct Stage {
+    std::string name;
+    double at_s;
+    double peak_mib;
+  };
+  std::vector<Stage> stages;
   const auto start = std::chrono::steady_clock::now();
+  auto peak_mib = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_maxrss / 1024.0;
+  };
   o.progress = [&](const char* stage, double done) {
-    stages.emplace_back(stage, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    stages.push_back(
+        {stage, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), peak_mib()});
     if (!args.flag("quiet")) progress.update(static_cast<long>(done * 100));
   };
   const acquire::AcquireResult r = acquire::acquire_model(window, o);
@@ -142,7 +157,8 @@ int run_acquire(int argc, char** argv) {
       throw std::runtime_error(*overlay_out + ": cannot write the overlay picture");
   if (args.flag("verbose")) {
     for (std::size_t i = 0; i + 1 < stages.size(); ++i)
-      std::fprintf(stderr, "acquire: %-30s %.3f s\n", stages[i].first.c_str(), stages[i + 1].second - stages[i].second);
+      std::fprintf(stderr, "acquire: %-30s %.3f s, peak RSS %.0f MiB after\n", stages[i].name.c_str(),
+                   stages[i + 1].at_s - stages[i].at_s, stages[i + 1].peak_mib);
     std::fprintf(stderr, "acquire: %d tracks, %d clusters, %zu links\n", r.tracks, r.clusters, r.links.size());
     for (std::size_t i = 0; i < r.links.size(); ++i)
       std::fprintf(stderr, "  link %zu: layer %d area %.0f centre (%.1f, %.1f) valid frames %ld\n", i, r.links[i].layer,

@@ -177,18 +177,18 @@ double warp_kernels_speedup() {
   const kernels::Support support{x.data(), y.data(), value.data(), weight.data(), x.size()};
   const kernels::AffineF m{1.01f, 0.02f, -0.02f, 0.99f, 1.5f, -0.7f};
   constexpr int kLabels = 13;
-  static std::vector<cv::Mat> ll(kLabels), q(kLabels), next(kLabels);
+  static std::vector<cv::Mat> ll(kLabels), q(kLabels);
+  static std::vector<std::vector<float>> rows(kLabels, std::vector<float>(w));
   static std::vector<const float*> llp(kLabels), qp(kLabels);
   static std::vector<float*> np(kLabels);
   for (int k = 0; k < kLabels; ++k) {
     ll[k].create(h, w, CV_32F);
     q[k].create(h, w, CV_32F);
-    next[k].create(h, w, CV_32F);
     cv::randu(ll[k], -40.0f, 0.0f);
     cv::randu(q[k], 0.0f, 1.0f);
     llp[k] = ll[k].ptr<float>();
     qp[k] = q[k].ptr<float>();
-    np[k] = next[k].ptr<float>();
+    np[k] = rows[k].data();
   }
   const kernels::LabelPlanes labels{llp.data(), qp.data(), np.data(), kLabels, w, h, w};
   const kernels::PlaneF pi = plane(image), px = plane(gx), py = plane(gy);

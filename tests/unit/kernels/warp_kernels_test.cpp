@@ -139,13 +139,23 @@ TEST_P(WarpKernels, MeanFieldRowMatchesReference) {
         ap.push_back(a[k].data());
         bp.push_back(b[k].data());
       }
+      // Each row's result into that row of a and b (padding left untouched, and checked).
       for (int y = 0; y < h; ++y) {
-        mean_field_row({llp.data(), qp.data(), ap.data(), labels, w, h, stride}, y, 1.2f);
-        mean_field_row_reference({llp.data(), qp.data(), bp.data(), labels, w, h, stride}, y, 1.2f);
+        std::vector<float*> arow(labels), brow(labels);
+        for (int k = 0; k < labels; ++k) {
+          arow[k] = ap[k] + y * stride;
+          brow[k] = bp[k] + y * stride;
+        }
+        mean_field_row({llp.data(), qp.data(), arow.data(), labels, w, h, stride}, y, 1.2f);
+        mean_field_row_reference({llp.data(), qp.data(), brow.data(), labels, w, h, stride}, y, 1.2f);
       }
       for (int k = 0; k < labels; ++k)
-        for (int i = 0; i < stride * h; ++i)
+        for (int i = 0; i < stride * h; ++i) {
           ASSERT_NEAR(a[k][i], b[k][i], 2e-6f) << "labels " << labels << " w " << w << " k " << k << " i " << i;
+          if (i % stride >= w) {
+            ASSERT_EQ(a[k][i], -1.0f) << "wrote past the row: k " << k << " i " << i;
+          }
+        }
     }
 }
 
