@@ -30,7 +30,7 @@ const Command kCommands[] = {
      "acquire INPUT --out MODEL.json [--layers K|auto] [--ref N] [--frames N] [--crop X,Y,W,H] [--size WxH] "
      "[--labels-out PNG] "
      "[--overlay-out PNG] "
-     "[--no-split] [--verbose] [--quiet]",
+     "[--no-split] [--no-refine] [--verbose] [--quiet]",
      mn::tools::run_acquire},
     {"bench", "bench [--json]   speed and memory measured in this run, one core", mn::tools::run_bench},
     {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
