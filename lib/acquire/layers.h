@@ -20,7 +20,7 @@ namespace mn::acquire {
 
 struct LayerOptions {
   int levels = 3;                           // pyramid levels (0 = full resolution)
-  std::vector<int> iterations = {2, 3, 6};  // EM iterations at level 0, 1, 2, ... (coarse runs longest)
+  std::vector<int> iterations = {1, 3, 6};  // EM iterations at level 0, 1, 2, ... (coarse runs longest)
   int mrf_iterations = 4;                   // mean-field sweeps per E-step
   double mrf_beta = 1.2;                    // strength of the smoothness prior (per agreeing 4-neighbour)
   double outlier_residual = 1.0 / 255.0;    // uniform residual density of the outlier class, per frame
