@@ -58,57 +58,51 @@ cv::Mat largest_component(const cv::Mat& mask) {
 // rest of the limb) move alike but, estimated on small supports, not within a fixed
 // tolerance. A link whose pixels a neighbour's motion explains (about) as well as its
 // own over the whole window is part of that neighbour: merged into it, smallest first.
+// Mean truncated residual per compared frame of `mask`'s pixels under `m`.
+double mean_residual(const FrameWindow& w, int ref, const cv::Mat& mask, const MotionTrack& m,
+                     const std::vector<int>& frames, double cap) {
+  const ResidualMaps r = residual_maps(w, ref, mask, cv::boundingRect(mask), m, frames, cap, cap);
+  const double n = cv::sum(r.count)[0];
+  return n > 0 ? cv::sum(r.cost)[0] / n : std::numeric_limits<double>::infinity();
+}
+
 void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o,
-                           const LinkMotionOptions& motion_options, const cv::Mat& unassigned,
-                           std::vector<Link>* links) {
+                           const LinkMotionOptions& motion_options, std::vector<Link>* links) {
   for (bool merged = true; merged && links->size() > 2;) {
     merged = false;
     const int L = static_cast<int>(links->size());
-    cv::Mat candidates = cv::Mat::zeros(w.gray[ref].size(), CV_8U);
-    for (const Link& l : *links) candidates |= l.mask;
-    if (!unassigned.empty()) candidates |= unassigned;
-    std::vector<LinkCost> costs(L);
-    for (int i = 0; i < L; ++i) costs[i] = link_cost(w, ref, (*links)[i], candidates, o);
     std::vector<int> order(L);
     for (int i = 0; i < L; ++i) order[i] = i;
     std::sort(order.begin(), order.end(),
               [&](int a, int b) { return (*links)[a].shape.area < (*links)[b].shape.area; });
     for (int a : order) {
+      const Link& la = (*links)[a];
       cv::Mat near;
-      cv::dilate((*links)[a].mask, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
-      double own = 0;
-      long n = 0;
-      std::vector<double> other(L, 0.0);
-      for (int y = 0; y < near.rows; ++y)
-        for (int x = 0; x < near.cols; ++x) {
-          if (!(*links)[a].mask.at<std::uint8_t>(y, x)) continue;
-          const float c = cost_at(costs[a], x, y);
-          if (!std::isfinite(c)) continue;
-          own += c;
-          ++n;
-          for (int b = 0; b < L; ++b)
-            if (b != a) other[b] += std::min(cost_at(costs[b], x, y), static_cast<float>(o.cap));
-        }
-      if (n == 0) continue;
-      for (int b = 0; b < L; ++b) {
-        if (b == a || (*links)[b].shape.area < (*links)[a].shape.area || cv::countNonZero(near & (*links)[b].mask) == 0)
-          continue;
-        tracef(o.trace, "refine: link %d (%.0f px) costs %.1f under its motion, %.1f under link %d's", a,
-               (*links)[a].shape.area, own / n, other[b] / n, b);
-        if (other[b] / n <= o.explained_ratio * (own / n) + o.explained_slack) {
-          // One body: its motion re-estimated on the whole support, from the larger's.
-          std::vector<Link> one(1, (*links)[b]);
-          one[0].mask |= (*links)[a].mask;
-          describe_link(w.rgb[ref], &one[0]);
-          const int layer = one[0].layer;
-          one[0].layer = 0;
-          estimate_link_motions(w, ref, {(*links)[b].motion}, motion_options, &one);
-          one[0].layer = layer;
-          (*links)[b] = std::move(one[0]);
-          links->erase(links->begin() + a);
-          merged = true;
-          break;
-        }
+      cv::dilate(la.mask, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+      for (int b = 0; b < L && !merged; ++b) {
+        const Link& lb = (*links)[b];
+        if (b == a || lb.shape.area < la.shape.area || cv::countNonZero(near & lb.mask) == 0) continue;
+        // Both motions judged on a's pixels over the frames where both are known.
+        std::vector<int> frames;
+        for (int t = 0; t < w.size(); t += std::max(1, o.frame_step))
+          if (t != ref && la.motion.valid[t] && lb.motion.valid[t]) frames.push_back(t);
+        if (frames.size() < 4) continue;
+        const double own = mean_residual(w, ref, la.mask, la.motion, frames, o.cap);
+        const double other = mean_residual(w, ref, la.mask, lb.motion, frames, o.cap);
+        tracef(o.trace, "refine: link %d (%.0f px) costs %.1f under its motion, %.1f under link %d's", a, la.shape.area,
+               own, other, b);
+        if (!(other <= o.explained_ratio * own + o.explained_slack)) continue;
+        // One body: its motion re-estimated on the whole support, from the larger's.
+        std::vector<Link> one(1, lb);
+        one[0].mask |= la.mask;
+        describe_link(w.rgb[ref], &one[0]);
+        const int layer = one[0].layer;
+        one[0].layer = 0;
+        estimate_link_motions(w, ref, {lb.motion}, motion_options, &one);
+        one[0].layer = layer;
+        (*links)[b] = std::move(one[0]);
+        links->erase(links->begin() + a);
+        merged = true;
       }
       if (merged) break;
     }
@@ -171,7 +165,7 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
     for (std::size_t k = 0; k < kept.size(); ++k) kept[k].layer = layers[k];
     *links = std::move(kept);
   }
-  merge_explained_links(w, ref, o, motion_options, unassigned, links);
+  merge_explained_links(w, ref, o, motion_options, links);
   return changed_total;
 }
 

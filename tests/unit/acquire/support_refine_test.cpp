@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: Apache-2.0
+// Refining supports over the whole window: a patch of background that a link's support
+// took in goes back to the background, pixels left unassigned join the link whose
+// motion explains them, and two pieces of one body are merged into one link.
+#include "acquire/support_refine.h"
+
+#include <gtest/gtest.h>
+
+#include "moving_disc.h"
+
+namespace mn::acquire {
+namespace {
+
+using namespace moving_disc;  // NOLINT: the fixture's names read best unqualified
+
+// The disc's exact pixels at the reference frame (DiscMask is a pixel smaller all round).
+cv::Mat TrueDisc() {
+  cv::Mat m = cv::Mat::zeros(kH, kW, CV_8U);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      if (norm(Vec2{double(x), double(y)} - kCentre) < kRadius) m.at<std::uint8_t>(y, x) = 255;
+  return m;
+}
+
+// A link with the disc's true motion over the window.
+Link DiscLink(const cv::Mat& mask, const FrameWindow& w) {
+  Link l = StillLink(mask, w);
+  for (int i = 0; i < kFrames; ++i) l.motion.motion[i] = DiscMotion(i);
+  return l;
+}
+
+TEST(SupportRefine, GivesBackgroundTheDiscTookInBack) {
+  const FrameWindow w = Render(Affine2::identity(), true);
+  const cv::Mat disc = TrueDisc();
+  // The disc's support has swallowed a 24x24 patch of background on its right.
+  cv::Mat grabbed = disc.clone();
+  grabbed(cv::Rect(static_cast<int>(kCentre.x + kRadius) - 4, static_cast<int>(kCentre.y) - 12, 24, 24)).setTo(255);
+  std::vector<Link> links = {StillLink(~grabbed, w), DiscLink(grabbed, w)};
+  const long moved = refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
+  EXPECT_GT(moved, 300);
+  ASSERT_EQ(links.size(), 2u);
+  EXPECT_GT(Iou(links[1].mask, disc), 0.95) << cv::countNonZero(links[1].mask) << " px";
+  EXPECT_GT(Iou(links[0].mask, ~disc), 0.99);
+  // The motions were re-estimated on the new supports and are still the true ones.
+  EXPECT_LT(norm(links[1].motion.motion[29].apply(kCentre) - DiscMotion(29).apply(kCentre)), 0.3);
+}
+
+TEST(SupportRefine, UnassignedPixelsJoinTheLinkThatExplainsThem) {
+  const FrameWindow w = Render(Affine2::identity(), true);
+  const cv::Mat disc = TrueDisc();
+  // EM left a band of the disc unassigned.
+  cv::Mat band = cv::Mat::zeros(disc.size(), CV_8U);
+  band(cv::Rect(static_cast<int>(kCentre.x) - 10, 0, 20, kH)).setTo(255);
+  band &= disc;
+  std::vector<Link> links = {StillLink(~disc, w), DiscLink(disc & ~band, w)};
+  refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, band, &links);
+  ASSERT_EQ(links.size(), 2u);
+  EXPECT_GT(Iou(links[1].mask, disc), 0.95);
+}
+
+TEST(SupportRefine, MergesTwoPiecesOfOneBody) {
+  const FrameWindow w = Render(Affine2::identity(), true);
+  const cv::Mat disc = TrueDisc();
+  cv::Mat left = disc.clone();
+  left(cv::Rect(static_cast<int>(kCentre.x), 0, kW - static_cast<int>(kCentre.x), kH)).setTo(0);
+  const cv::Mat right = disc & ~left;
+  std::vector<Link> links = {StillLink(~disc, w), DiscLink(left, w), DiscLink(right, w)};
+  refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
+  ASSERT_EQ(links.size(), 2u) << "the two halves move as one";
+  EXPECT_GT(Iou(links[1].mask, disc), 0.95);
+}
+
+TEST(SupportRefine, KeepsTwoBodiesThatMoveApart) {
+  // The same disc against the still background: never merged into it.
+  const FrameWindow w = Render(Affine2::identity(), true);
+  const cv::Mat disc = TrueDisc();
+  std::vector<Link> links = {StillLink(~disc, w), DiscLink(disc, w)};
+  refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
+  ASSERT_EQ(links.size(), 2u);
+  EXPECT_GT(Iou(links[1].mask, disc), 0.95);
+}
+
+}  // namespace
+}  // namespace mn::acquire
