@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 #include "acquire/motion_hypotheses.h"
@@ -34,20 +33,6 @@ double typical_residual(const FrameWindow& w, int ref, const Link& link, const s
   if (per_pixel.empty()) return 0.0;
   std::nth_element(per_pixel.begin(), per_pixel.begin() + per_pixel.size() / 2, per_pixel.end());
   return per_pixel[per_pixel.size() / 2];
-}
-
-// The largest 4-connected component of a mask, or the one overlapping `prefer` most.
-cv::Mat pick_component(const cv::Mat& mask, const cv::Mat* prefer) {
-  cv::Mat cc, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, cc, stats, centroids, 4, CV_32S);
-  int best = -1;
-  double best_score = 0.0;
-  for (int c = 1; c < n; ++c) {
-    const double score =
-        prefer ? cv::countNonZero((cc == c) & *prefer) : static_cast<double>(stats.at<int>(c, cv::CC_STAT_AREA));
-    if (score > best_score) best = c, best_score = score;
-  }
-  return best < 0 ? cv::Mat::zeros(mask.size(), CV_8U) : cv::Mat(cc == best);
 }
 
 // A body part's motion is smooth and changes its area only as far as a camera zoom
@@ -152,7 +137,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
       cv::Mat in_roi = cv::Mat::zeros(link.mask.size(), CV_8U);
       in_roi(roi).setTo(255);
       moved &= in_roi;
-      const cv::Mat next = pick_component(moved, &part);
+      const cv::Mat next = largest_component(moved, &part);
       if (cv::countNonZero(next) < min_area / 2) {
         lost = true;
         break;
@@ -189,7 +174,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
       continue;
     }
     const cv::Mat& new_part = part;
-    const cv::Mat rest = pick_component(link.mask & ~new_part, nullptr);
+    const cv::Mat rest = largest_component(link.mask & ~new_part, nullptr);
     // The rest of the unassigned pseudo-link is dropped after, so its size does not matter.
     if (cv::countNonZero(new_part) < min_area || (!pseudo && cv::countNonZero(rest) < min_area)) {
       tracef(o.trace, "split: link %zu part at (%.0f, %.0f): too small (%d px, rest %d)", i, centre.x, centre.y,

@@ -45,19 +45,6 @@ float cost_at(const LinkCost& c, int x, int y) {
   return c.mean.at<float>(y - c.roi.y, x - c.roi.x);
 }
 
-cv::Mat largest_component(const cv::Mat& mask) {
-  cv::Mat cc, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, cc, stats, centroids, 4, CV_32S);
-  int best = -1, area = 0;
-  for (int k = 1; k < n; ++k)
-    if (stats.at<int>(k, cv::CC_STAT_AREA) > area) best = k, area = stats.at<int>(k, cv::CC_STAT_AREA);
-  return best < 0 ? cv::Mat::zeros(mask.size(), CV_8U) : cv::Mat(cc == best);
-}
-
-// Pieces of one body (a part the split stage adopted next to the link EM found for the
-// rest of the limb) move alike but, estimated on small supports, not within a fixed
-// tolerance. A link whose pixels a neighbour's motion explains (about) as well as its
-// own over the whole window is part of that neighbour: merged into it, smallest first.
 // Mean truncated residual per compared frame of `mask`'s pixels under `m`.
 double mean_residual(const FrameWindow& w, int ref, const cv::Mat& mask, const MotionTrack& m,
                      const std::vector<int>& frames, double cap) {
@@ -66,6 +53,10 @@ double mean_residual(const FrameWindow& w, int ref, const cv::Mat& mask, const M
   return n > 0 ? cv::sum(r.cost)[0] / n : std::numeric_limits<double>::infinity();
 }
 
+// Pieces of one body (a part the split stage adopted next to the link EM found for the
+// rest of the limb) move alike but, estimated on small supports, not within a fixed
+// tolerance. A link whose pixels a neighbour's motion explains (about) as well as its
+// own over the whole window is part of that neighbour: merged into it, smallest first.
 void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o,
                            const LinkMotionOptions& motion_options, std::vector<Link>* links) {
   for (bool merged = true; merged && links->size() > 2;) {

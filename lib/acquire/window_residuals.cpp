@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "acquire/registration.h"
 
@@ -41,6 +42,19 @@ ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, c
 cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
   const int dx = static_cast<int>(r.width * by) + 8, dy = static_cast<int>(r.height * by) + 8;
   return cv::Rect(r.x - dx, r.y - dy, r.width + 2 * dx, r.height + 2 * dy) & cv::Rect(cv::Point(0, 0), bounds);
+}
+
+cv::Mat largest_component(const cv::Mat& mask, const cv::Mat* prefer) {
+  cv::Mat cc, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, cc, stats, centroids, 4, CV_32S);
+  int best = -1;
+  double best_score = 0.0;
+  for (int c = 1; c < n; ++c) {
+    const double score =
+        prefer ? cv::countNonZero((cc == c) & *prefer) : static_cast<double>(stats.at<int>(c, cv::CC_STAT_AREA));
+    if (score > best_score) best = c, best_score = score;
+  }
+  return best < 0 ? cv::Mat::zeros(mask.size(), CV_8U) : cv::Mat(cc == best);
 }
 
 }  // namespace mn::acquire

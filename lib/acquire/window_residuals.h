@@ -24,4 +24,8 @@ ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, c
 /// neighbourhood in which a link's pixels are compared with its neighbours'.
 cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds);
 
+/// The largest 4-connected component of a mask, or with `prefer` the one overlapping it
+/// most (an empty mask when there is none).
+cv::Mat largest_component(const cv::Mat& mask, const cv::Mat* prefer = nullptr);
+
 }  // namespace mn::acquire
