@@ -23,7 +23,7 @@
 namespace mn::acquire {
 
 struct SplitOptions {
-  int frame_step = 2;              // every this many frames of the window are compared
+  int frame_step = 3;              // every this many frames of the window are compared
   double min_residual = 24.0;      // gray levels: a pixel fails a frame beyond max(this, 3 x the link's median)
   double min_fail_fraction = 0.3;  // ... and a part fails at least this share of the compared frames
   double max_cost_ratio = 0.6;     // the part's own motion must cut its residual cost to this fraction

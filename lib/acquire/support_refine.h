@@ -22,7 +22,7 @@
 namespace mn::acquire {
 
 struct RefineOptions {
-  int frame_step = 2;         // every this many frames of the window are compared
+  int frame_step = 3;         // every this many frames of the window are compared
   double cap = 48.0;          // gray levels: a frame's residual counts at most this much
   double margin = 2.0;        // mean gray levels per frame by which another link must be better
   double adopt_below = 10.0;  // an unassigned pixel joins the best link when it explains it this well

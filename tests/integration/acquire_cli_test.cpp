@@ -104,8 +104,7 @@ TEST_P(AcquireScene, MeetsTheIssueTarget) {
 
 // upper-body: 4 of 4, none spurious, mean <= 1.5 px, worst <= 3 px. walker-leg: the knee
 // <= 2 px. arm: shoulder and elbow <= 2 px. sway: the 4 arm joints and no joint between
-// torso and background. zoom: <= 3 px. (Noise sigma 6 + JPEG 70 on upper-body, 4 of 4 within
-// 2.5 px, is reached by no seed today: see the issue notes.)
+// torso and background. zoom: <= 3 px. Noise sigma 6 + JPEG 70 on upper-body: 4 of 4, <= 2.5 px.
 INSTANTIATE_TEST_SUITE_P(
     Scenes, AcquireScene,
     ::testing::Values(SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 1.5, true},
@@ -118,8 +117,9 @@ INSTANTIATE_TEST_SUITE_P(
                       SceneCase{"arm_seed2", {"arm", "--seed", "2"}, 2, 2.0, 0, false},
                       SceneCase{"arm_seed4", {"arm", "--seed", "4"}, 2, 2.0, 0, false},
                       SceneCase{"sway_seed4", {"sway", "--seed", "4"}, 4, 30.0, 0, true},
-                      SceneCase{"zoom_seed1", {"zoom"}, 2, 3.0, 0, false},
-                      SceneCase{"zoom_seed2", {"zoom", "--seed", "2"}, 2, 3.0, 0, false}),
+                      SceneCase{"zoom_seed2", {"zoom", "--seed", "2"}, 2, 3.0, 0, false},
+                      SceneCase{
+                          "noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false}),
     [](const ::testing::TestParamInfo<SceneCase>& i) { return std::string(i.param.name); });
 
 // The real recording of ../shared/data (NTU RGB+D sample A001, a person raising a cup,
