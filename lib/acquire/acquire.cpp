@@ -5,8 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <opencv2/imgproc.hpp>
+
+#include "kernels/warp_kernels.h"
 
 namespace mn::acquire {
 
@@ -68,6 +69,13 @@ Failure check_window(const FrameWindow& w, int need, std::string* why) {
     return Failure::kNoMotion;
   }
   return Failure::kNone;
+}
+
+// Links largest first (the background first, and the larger of two rigid pieces keeps
+// its motion when they merge); stable, so that equal areas keep their order.
+void sort_largest_first(std::vector<Link>* links) {
+  std::stable_sort(links->begin(), links->end(),
+                   [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
 }
 
 // The cluster motion to window frame t (identity at ref), from a TrackClusters motion indexed by t - t0.
@@ -251,6 +259,8 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     if (!explained && static_cast<int>(hyp.size()) < o.hypotheses.max_hypotheses + 4) hyp.push_back(m);
   }
   if (o.layers > 0 && static_cast<int>(hyp.size()) > o.layers) hyp.resize(o.layers);
+  // The mean-field kernel holds a pixel's labels on the stack (the outliers are one more).
+  if (static_cast<int>(hyp.size()) > kernels::kMaxLabels - 1) hyp.resize(kernels::kMaxLabels - 1);
   if (hyp.size() < 2)
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "everything moved as one region: move your arms relative to your body");
@@ -314,7 +324,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   if (r.links.empty())
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "no region moved coherently: move your arms relative to your body");
-  std::sort(r.links.begin(), r.links.end(), [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
+  sort_largest_first(&r.links);
   estimate_link_motions(w, ref, refined, o.link_motion, &r.links);
   merge_rigid_links(w.rgb[ref], o.rigid_merge_px, &r.links);
   // EM saw only +-N_F frames; over the whole window a part that moved with its
@@ -323,24 +333,20 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   const cv::Mat unassigned = r.labels < 0;
   SplitOptions split = o.split;
   if (!split.trace) split.trace = o.trace;
-  if (split_nonrigid_links(w, ref, std::max(16, min_area), split, o.link_motion, unassigned, &r.links) > 0) {
-    std::stable_sort(r.links.begin(), r.links.end(),
-                     [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
-    // A part split off (or adopted) may be a piece of a link EM did find, whose motion
-    // it shares up to the small part's less certain estimate.
+  // A part split off (or adopted), or a support refined, may be a piece of a link EM
+  // did find, whose motion it shares up to the small part's less certain estimate.
+  auto tidy = [&] {
+    sort_largest_first(&r.links);
     merge_rigid_links(w.rgb[ref], o.split_merge_px, &r.links);
-  }
+  };
+  if (split_nonrigid_links(w, ref, std::max(16, min_area), split, o.link_motion, unassigned, &r.links) > 0) tidy();
   // Every link now has a motion over the whole window: its pixels are judged again by it.
   report("refining supports", 0.85);
   RefineOptions refine = o.refine;
   if (!refine.trace) refine.trace = o.trace;
   const long moved = refine_link_supports(w, ref, std::max(16, min_area), refine, o.link_motion, unassigned, &r.links);
   tracef(o.trace, "refinement moved %ld pixels between links", moved);
-  if (moved > 0) {
-    std::stable_sort(r.links.begin(), r.links.end(),
-                     [](const Link& a, const Link& b) { return a.shape.area > b.shape.area; });
-    merge_rigid_links(w.rgb[ref], o.split_merge_px, &r.links);
-  }
+  if (moved > 0) tidy();
   if (r.links.size() < 2)
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "fewer than two regions moved differently: move your arms relative to your body");

@@ -11,8 +11,6 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include <sys/resource.h>
-
 #include "acquire/acquire.h"
 #include "common/args.h"
 #include "common/frame_source.h"
@@ -100,14 +98,7 @@ int run_acquire(int argc, char** argv) {
   }
   const int max_frames = static_cast<int>(args.integer("frames", 60, 3, 100000));
   cv::Size size;
-  if (const auto v = args.value("size")) {
-    int sw = 0, sh = 0;
-    char x = 0, rest = 0;
-    if (std::sscanf(v->c_str(), "%d%c%d%c", &sw, &x, &sh, &rest) != 3 || x != 'x' || sw < 16 || sh < 16 || sw > 8192 ||
-        sh > 8192)
-      throw UsageError("--size wants WIDTHxHEIGHT (16..8192 each), got '" + *v + "'");
-    size = {sw, sh};
-  }
+  if (const auto v = args.value("size")) parse_size(*v, "size", &size.width, &size.height);
   cv::Rect crop;
   if (const auto v = args.value("crop")) {
     char rest = 0;
@@ -127,7 +118,6 @@ int run_acquire(int argc, char** argv) {
                        " frames read");
   }
   Progress progress("acquire", 100);
-  // Stage timings for --verbose: where the time goes.
   // Stage timings and the peak resident memory at each stage's end for --verbose:
   // where the time and the memory go.
   struct Stage {
@@ -137,14 +127,9 @@ int run_acquire(int argc, char** argv) {
   };
   std::vector<Stage> stages;
   const auto start = std::chrono::steady_clock::now();
-  auto peak_mib = [] {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return u.ru_maxrss / 1024.0;
-  };
   o.progress = [&](const char* stage, double done) {
     stages.push_back(
-        {stage, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), peak_mib()});
+        {stage, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), peak_rss_mib()});
     if (!args.flag("quiet")) progress.update(static_cast<long>(done * 100));
   };
   const acquire::AcquireResult r = acquire::acquire_model(window, o);

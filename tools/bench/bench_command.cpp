@@ -14,7 +14,6 @@
 #include "bench/bench_command.h"
 
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,6 +30,7 @@
 #include "acquire/acquire.h"
 #include "acquire/acquire_command.h"
 #include "common/args.h"
+#include "common/progress.h"
 #include "core/pixel_format.h"
 #include "kernels/warp_kernels.h"
 #include "synth/synth_command.h"
@@ -102,12 +102,6 @@ double convert_speedup() {
   std::vector<std::string> names;
   for (const Frame& f : frames) names.push_back(pixel_format_str(f.format));
   return run_and_compare(names);
-}
-
-double peak_rss_mib() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss / 1024.0;  // Linux reports KiB
 }
 
 struct AcquireFigures {

@@ -2,6 +2,8 @@
 // Progress reporting (see progress.h).
 #include "common/progress.h"
 
+#include <sys/resource.h>
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -28,6 +30,12 @@ void Progress::finish() {
   if (finished_) return;
   finished_ = true;
   if (tty_ && last_shown_ >= 0) std::fprintf(stderr, "\n");
+}
+
+double peak_rss_mib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // Linux reports KiB
 }
 
 }  // namespace mn::tools

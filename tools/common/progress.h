@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Progress lines on stderr for long work (rendering, acquisition): a live
-// "\r" counter on a terminal, a line every 10% when stderr is a file or pipe.
+// "\r" counter on a terminal, a line every 10% when stderr is a file or pipe; and the
+// peak memory figure that goes with such work.
 #pragma once
 
 #include <string>
@@ -21,5 +22,8 @@ class Progress {
   bool tty_;
   bool finished_ = false;
 };
+
+/// The process's peak resident memory so far (MiB): what long work cost at its worst.
+double peak_rss_mib();
 
 }  // namespace mn::tools
