@@ -6,6 +6,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "acquire/colour_parts.h"
 #include "acquire/motion_hypotheses.h"
 #include "acquire/window_residuals.h"
 
@@ -77,19 +78,29 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
   failing &= link.mask;
   cv::Mat cc, stats, centroids;
   const int n = cv::connectedComponentsWithStats(failing, cc, stats, centroids, 4, CV_32S);
-  std::vector<int> parts;
+  std::vector<int> failing_parts;
   for (int c = 1; c < n; ++c)
-    if (stats.at<int>(c, cv::CC_STAT_AREA) >= min_area / 2) parts.push_back(c);
-  std::sort(parts.begin(), parts.end(),
+    if (stats.at<int>(c, cv::CC_STAT_AREA) >= min_area / 2) failing_parts.push_back(c);
+  std::sort(failing_parts.begin(), failing_parts.end(),
             [&](int a, int b) { return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA); });
-  if (parts.size() > 3) parts.resize(3);
+  if (failing_parts.size() > 3) failing_parts.resize(3);
+  // The candidates: the failing regions, then (on links the size of a limb, not the
+  // background) the regions of one colour, whose support stays as the colour drew it.
+  struct Candidate {
+    cv::Mat mask;
+    bool fixed_support;
+  };
+  std::vector<Candidate> candidates;
+  for (int c : failing_parts) candidates.push_back({cc == c, false});
+  if (o.colour_candidates && cv::countNonZero(link.mask) <= o.colour_max_link_share * link.mask.total())
+    for (cv::Mat& m : colour_parts(w.rgb[ref], link.mask, min_area, o.colour)) candidates.push_back({m, true});
 
-  for (int c : parts) {
+  for (const Candidate& candidate : candidates) {
     // Alternate between the part's motion over the window (estimated like any link's)
     // and its support (the link's pixels near it that this motion explains better than
     // the link's): the failing pixels mix the part with what swept over the link, and
     // the first motion is a compromise that the next supports sharpen.
-    cv::Mat part = cc == c;
+    cv::Mat part = candidate.mask;
     MotionTrack pm;
     pm.motion = link.motion.motion;
     pm.valid.assign(T, false);
@@ -126,6 +137,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
           const float na = a.count.at<float>(y, x), nb = b.count.at<float>(y, x);
           if (na > 0 && nb > 0) gain.at<float>(y, x) = a.cost.at<float>(y, x) / na - b.cost.at<float>(y, x) / nb;
         }
+      if (candidate.fixed_support) continue;
       cv::Mat support;
       link.mask.convertTo(support, CV_32F, 1.0 / 255.0);
       const cv::Size box(o.smooth_px, o.smooth_px);

@@ -16,6 +16,7 @@
 #include <functional>
 #include <vector>
 
+#include "acquire/colour_parts.h"
 #include "acquire/links.h"
 #include "acquire/trace.h"
 #include "acquire/window.h"
@@ -23,18 +24,21 @@
 namespace mn::acquire {
 
 struct SplitOptions {
-  int frame_step = 3;              // every this many frames of the window are compared
-  double min_residual = 24.0;      // gray levels: a pixel fails a frame beyond max(this, 3 x the link's median)
-  double min_fail_fraction = 0.3;  // ... and a part fails at least this share of the compared frames
-  double max_cost_ratio = 0.6;     // the part's own motion must cut its residual cost to this fraction
-  double min_apart_px = 3.0;       // ... and carry it this far from where the link's motion does, somewhere
-  double max_step_px = 15.0;       // a part's centre moves at most this far from frame to frame
-  double max_area_change = 3.0;    // ... and its area changes by at most this factor (a zoom of +-40%)
-  int rounds = 3;                  // motion <-> support alternations per candidate part
-  double min_gain = 0.5;           // gray levels per frame by which the part's motion must explain a pixel better
-  int smooth_px = 11;              // box over which the per-pixel evidence is averaged when sharing pixels out
-  int max_splits = 6;              // in all, a guard against runaway splitting of a noisy window
-  TraceFn trace;                   // why each candidate part was taken or not; may be empty
+  int frame_step = 3;                  // every this many frames of the window are compared
+  double min_residual = 24.0;          // gray levels: a pixel fails a frame beyond max(this, 3 x the link's median)
+  double min_fail_fraction = 0.3;      // ... and a part fails at least this share of the compared frames
+  double max_cost_ratio = 0.6;         // the part's own motion must cut its residual cost to this fraction
+  double min_apart_px = 3.0;           // ... and carry it this far from where the link's motion does, somewhere
+  double max_step_px = 15.0;           // a part's centre moves at most this far from frame to frame
+  double max_area_change = 3.0;        // ... and its area changes by at most this factor (a zoom of +-40%)
+  int rounds = 3;                      // motion <-> support alternations per candidate part
+  double min_gain = 0.5;               // gray levels per frame by which the part's motion must explain a pixel better
+  int smooth_px = 11;                  // box over which the per-pixel evidence is averaged when sharing pixels out
+  bool colour_candidates = true;       // also try the link's one-colour regions (colour_parts.h)
+  double colour_max_link_share = 0.1;  // ... on links of at most this share of the image (not the background)
+  ColourPartOptions colour;
+  int max_splits = 6;  // in all, a guard against runaway splitting of a noisy window
+  TraceFn trace;       // why each candidate part was taken or not; may be empty
 };
 
 /// Splits the links of `links` (motions already estimated over the window) whose

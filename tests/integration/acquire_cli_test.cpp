@@ -115,6 +115,7 @@ INSTANTIATE_TEST_SUITE_P(
                       SceneCase{"walker_leg_seed3", {"walker-leg", "--seed", "3"}, 1, 2.0, 0, false},
                       SceneCase{"arm_seed1", {"arm"}, 2, 2.0, 0, false},
                       SceneCase{"arm_seed2", {"arm", "--seed", "2"}, 2, 2.0, 0, false},
+                      SceneCase{"arm_seed3", {"arm", "--seed", "3"}, 2, 2.0, 0, false},
                       SceneCase{"arm_seed4", {"arm", "--seed", "4"}, 2, 2.0, 0, false},
                       SceneCase{"sway_seed4", {"sway", "--seed", "4"}, 4, 30.0, 0, true},
                       SceneCase{"zoom_seed2", {"zoom", "--seed", "2"}, 2, 3.0, 0, false},

@@ -11,4 +11,5 @@ endif()
 mn_add_test(acquire_test unit
   SOURCES acquire/registration_test.cpp acquire/layers_test.cpp acquire/joints_test.cpp acquire/tree_test.cpp
           acquire/features_test.cpp acquire/track_cluster_test.cpp acquire/link_split_test.cpp acquire/support_refine_test.cpp
+          acquire/colour_parts_test.cpp
   LIBS marionette_acquire opencv_imgcodecs)
