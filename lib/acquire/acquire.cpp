@@ -359,6 +359,25 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     shapes.push_back(l.shape);
   }
   r.candidates = all_joint_candidates(motions, shapes, o.joint);
+  if (o.similarity_joints) {
+    // The same supports under the 4-parameter model, started from the affine motions;
+    // per pair the better-coinciding motions decide. Neither model wins everywhere on
+    // the scene matrix: affine holds the shin of a receding walker and the noisy
+    // sleeves, similarity the plain upper arms whose shoulders affine misses.
+    std::vector<Link> similar = r.links;
+    LinkMotionOptions so = o.link_motion;
+    so.registration.model = MotionModel::kSimilarity;
+    estimate_link_motions(w, ref, motions, so, &similar);
+    std::vector<MotionTrack> similar_motions;
+    for (const Link& l : similar) similar_motions.push_back(l.motion);
+    const std::vector<JointCandidate> alt = all_joint_candidates(similar_motions, shapes, o.joint);
+    for (std::size_t i = 0; i < alt.size(); ++i)
+      if (alt[i].solvable && (!r.candidates[i].solvable || alt[i].log_confidence > r.candidates[i].log_confidence)) {
+        tracef(o.trace, "joint %d-%d from similarities: d %.2f px (affine %.2f)", alt[i].a, alt[i].b,
+               alt[i].coincidence_px, r.candidates[i].coincidence_px);
+        r.candidates[i] = alt[i];
+      }
+  }
   const KinematicTree tree = build_tree(static_cast<int>(r.links.size()), r.candidates, o.tree, 0);
 
   Model& m = r.model;

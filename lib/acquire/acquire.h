@@ -57,6 +57,10 @@ struct AcquireOptions {
   SplitOptions split;
   RefineOptions refine;
   JointParams joint;
+  // Each pair's joint is also found from the links' similarity motions, and the more
+  // confident of the two kept (registration.h, MotionModel: a plain limb's affine
+  // motion takes shear and stretch from the noise, which moves its joints).
+  bool similarity_joints = true;
   TreeParams tree;
   /// Called with one line on each decision worth knowing when a result surprises
   /// (hypotheses, layer sizes, why a link was or was not split); may be empty.

@@ -82,6 +82,16 @@ Affine2 apply_step(const Affine2& m, const Eigen::Matrix<double, 6, 1>& d, doubl
   return {m.a11 + a * d[0], m.a12 + a * d[1], m.a21 + a * d[2], m.a22 + a * d[3], m.tx + a * d[4], m.ty + a * d[5]};
 }
 
+// Columns: how (a, b, tx, ty) of the similarity [[a, -b], [b, a]] + t move the affine
+// parameters (A11, A12, A21, A22, t1, t2).
+const Eigen::Matrix<double, 6, 4> kSimilarityBasis = (Eigen::Matrix<double, 6, 4>() << 1, 0, 0, 0,  //
+                                                      0, -1, 0, 0,                                  //
+                                                      0, 1, 0, 0,                                   //
+                                                      1, 0, 0, 0,                                   //
+                                                      0, 0, 1, 0,                                   //
+                                                      0, 0, 0, 1)
+                                                         .finished();
+
 }  // namespace
 
 RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, const GradImage& frame,
@@ -94,7 +104,7 @@ RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, con
 RegistrationResult register_affine(const kernels::Support& support, const GradImage& frame, const Affine2& init,
                                    const RegistrationOptions& o) {
   RegistrationResult res;
-  res.motion = init;
+  res.motion = o.model == MotionModel::kSimilarity ? nearest_similarity(init).to_affine() : init;
   double total_weight = 0.0;
   double cx = 0.0, cy = 0.0;
   for (std::size_t i = 0; i < support.n; ++i) {
@@ -124,8 +134,17 @@ RegistrationResult register_affine(const kernels::Support& support, const GradIm
       for (int j = 0; j <= i; ++j, ++k) H(i, j) = H(j, i) = ne.h[k];
       g[i] = ne.g[i];
     }
-    for (int i = 0; i < 6; ++i) H(i, i) += o.damping * H(i, i) + 1e-9;
-    const Eigen::Matrix<double, 6, 1> d = H.ldlt().solve(g);
+    Eigen::Matrix<double, 6, 1> d;
+    if (o.model == MotionModel::kSimilarity) {
+      // The similarity's step (da, db, dtx, dty) moves the affine parameters by P times it.
+      const Eigen::Matrix<double, 4, 4> Hs = kSimilarityBasis.transpose() * H * kSimilarityBasis;
+      Eigen::Matrix<double, 4, 4> Hd = Hs;
+      for (int i = 0; i < 4; ++i) Hd(i, i) += o.damping * Hs(i, i) + 1e-9;
+      d = kSimilarityBasis * Hd.ldlt().solve(kSimilarityBasis.transpose() * g);
+    } else {
+      for (int i = 0; i < 6; ++i) H(i, i) += o.damping * H(i, i) + 1e-9;
+      d = H.ldlt().solve(g);
+    }
     if (!d.allFinite()) break;
     // Backtracking: accept the first step length that lowers the cost.
     bool accepted = false;

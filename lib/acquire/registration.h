@@ -72,7 +72,14 @@ struct WeightedPixel {
   float weight;  // e.g. the layer assignment lambda_i(x)
 };
 
+/// The motion a registration may find. A similarity (rotation, uniform scale and
+/// translation) is what a limb turning in the image plane does; its 4 parameters stay
+/// well defined on a long, plain sleeve whose outline pins down neither the shear nor
+/// the stretch along it, which a 6-parameter affine fit then takes from the noise.
+enum class MotionModel { kAffine, kSimilarity };
+
 struct RegistrationOptions {
+  MotionModel model = MotionModel::kAffine;
   int iterations = 8;      // Gauss-Newton steps
   double huber_px = 6.0;   // residual (gray levels) beyond which the loss grows linearly
   double min_step = 1e-4;  // stop when the largest displacement change (px) over the support is below this
@@ -107,7 +114,8 @@ struct PixelArrays {
   kernels::Support view() const { return {x.data(), y.data(), value.data(), weight.data(), x.size()}; }
 };
 
-/// Registers the weighted reference pixels into `frame` starting from `init`.
+/// Registers the weighted reference pixels into `frame` starting from `init` (with
+/// MotionModel::kSimilarity, from init's nearest similarity).
 RegistrationResult register_affine(const kernels::Support& pixels, const GradImage& frame, const Affine2& init,
                                    const RegistrationOptions& options);
 RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, const GradImage& frame,

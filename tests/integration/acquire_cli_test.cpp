@@ -109,6 +109,7 @@ INSTANTIATE_TEST_SUITE_P(
     Scenes, AcquireScene,
     ::testing::Values(SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 1.5, true},
                       SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 1.5, true},
+                      SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 1.5, true},
                       SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 1.5, true},
                       SceneCase{"walker_leg_seed1", {"walker-leg"}, 1, 2.0, 0, false},
                       SceneCase{"walker_leg_seed2", {"walker-leg", "--seed", "2"}, 1, 2.0, 0, false},
@@ -117,8 +118,11 @@ INSTANTIATE_TEST_SUITE_P(
                       SceneCase{"arm_seed2", {"arm", "--seed", "2"}, 2, 2.0, 0, false},
                       SceneCase{"arm_seed3", {"arm", "--seed", "3"}, 2, 2.0, 0, false},
                       SceneCase{"arm_seed4", {"arm", "--seed", "4"}, 2, 2.0, 0, false},
+                      SceneCase{"sway_seed2", {"sway", "--seed", "2"}, 4, 30.0, 0, true},
                       SceneCase{"sway_seed4", {"sway", "--seed", "4"}, 4, 30.0, 0, true},
+                      SceneCase{"zoom_seed1", {"zoom"}, 2, 3.0, 0, false},
                       SceneCase{"zoom_seed2", {"zoom", "--seed", "2"}, 2, 3.0, 0, false},
+                      SceneCase{"zoom_seed3", {"zoom", "--seed", "3"}, 2, 3.0, 0, false},
                       SceneCase{
                           "noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false}),
     [](const ::testing::TestParamInfo<SceneCase>& i) { return std::string(i.param.name); });

@@ -62,6 +62,43 @@ TEST(Registration, RecoversAKnownAffineMotionOfATexturedPatch) {
   EXPECT_DOUBLE_EQ(r.inside, 1.0);
 }
 
+TEST(Registration, SimilarityModelRecoversASimilarityAndStaysOne) {
+  const cv::Mat ref = Render(240, 200, Affine2::identity());
+  // Rotation of 4 degrees about the centre, 3% scale, a (1.6, 2.1) px shift.
+  const Affine2 truth = compose(Affine2::translation(1.6, 2.1), compose(Affine2::rotation_about(0.07, {120, 100}),
+                                                                        Affine2{1.03, 0, 0, 1.03, -3.6, -3.0}));
+  const GradImage frame = make_grad_image(Render(240, 200, truth));
+  const auto px = Patch(ref, 40, 40, 160, 120);
+  RegistrationOptions o;
+  o.model = MotionModel::kSimilarity;
+  o.iterations = 30;
+  o.min_step = 1e-7;
+  // Started from an affine with shear: the result is the similarity, shear gone.
+  const RegistrationResult r = register_affine(px, frame, Affine2{1.0, 0.02, 0.0, 0.97, 0, 0}, o);
+  EXPECT_LT(MaxDisplacementError(r.motion, truth, 40, 40, 160, 120), 1e-3);
+  EXPECT_NEAR(r.motion.a11, r.motion.a22, 1e-12);
+  EXPECT_NEAR(r.motion.a12, -r.motion.a21, 1e-12);
+}
+
+TEST(Registration, SimilarityModelCannotFollowAShear) {
+  // A 6% shear is outside the model: the fit stays a similarity and misses the corners
+  // by about the shear's displacement, where the affine model recovers it.
+  const cv::Mat ref = Render(240, 200, Affine2::identity());
+  const Affine2 truth{1.0, 0.06, 0.0, 1.0, -6.0, 0.0};
+  const GradImage frame = make_grad_image(Render(240, 200, truth));
+  const auto px = Patch(ref, 40, 40, 160, 120);
+  RegistrationOptions o;
+  o.iterations = 30;
+  o.min_step = 1e-7;
+  const RegistrationResult affine = register_affine(px, frame, Affine2::identity(), o);
+  o.model = MotionModel::kSimilarity;
+  const RegistrationResult similar = register_affine(px, frame, Affine2::identity(), o);
+  EXPECT_LT(MaxDisplacementError(affine.motion, truth, 40, 40, 160, 120), 1e-3);
+  EXPECT_GT(MaxDisplacementError(similar.motion, truth, 40, 40, 160, 120), 1.0);
+  EXPECT_NEAR(similar.motion.a11, similar.motion.a22, 1e-12);
+  EXPECT_GT(similar.rms, 5 * affine.rms);
+}
+
 TEST(Registration, CoarseToFineRecoversALargeShift) {
   const Affine2 truth = Affine2::translation(9.5, -6.25);
   const cv::Mat ref8 = [] {
