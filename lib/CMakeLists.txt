@@ -22,12 +22,14 @@ target_link_libraries(marionette_model PUBLIC marionette_core PRIVATE nlohmann_j
 mn_target_defaults(marionette_model)
 
 # lib/kernels: the fused warp/residual/Gauss-Newton/mean-field loops, Highway + scalar reference.
-add_library(marionette_kernels STATIC kernels/warp_kernels_reference.cpp kernels/warp_kernels_hwy.cpp)
+add_library(marionette_kernels STATIC kernels/warp_kernels_reference.cpp kernels/warp_kernels_hwy.cpp kernels/template_cost_reference.cpp kernels/template_cost_hwy.cpp)
 target_include_directories(marionette_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(marionette_kernels PUBLIC PkgConfig::HWY)
 mn_target_defaults(marionette_kernels)
 
 add_subdirectory(acquire)
+add_subdirectory(track)
+add_subdirectory(pipeline)
 
 # lib/capi: the C boundary.
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in

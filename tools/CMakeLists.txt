@@ -12,9 +12,14 @@ add_subdirectory(synth)
 add_subdirectory(eval)
 add_subdirectory(acquire)
 add_subdirectory(bench)
+add_subdirectory(track)
+add_subdirectory(replay)
+add_subdirectory(overlay)
 
 add_library(marionette_toolkit INTERFACE)
 target_link_libraries(marionette_toolkit INTERFACE marionette_synth marionette_eval marionette_acquire_tool
+  marionette_track_tool marionette_replay_tool
+  marionette_overlay
   marionette_bench marionette_tool_common)
 
 add_executable(marionette_cli marionette/main.cpp)

@@ -11,3 +11,6 @@ mn_add_test(bench_cli_test integration SOURCES bench_cli_test.cpp cli_runner.cpp
 add_dependencies(bench_cli_test marionette_cli)
 mn_add_test(middlebury_affine_test integration SOURCES middlebury_affine_test.cpp
   LIBS marionette_acquire opencv_imgcodecs)
+mn_add_test(overlay_cli_test integration SOURCES overlay_cli_test.cpp cli_runner.cpp
+  LIBS nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+add_dependencies(overlay_cli_test marionette_cli)

@@ -85,6 +85,19 @@ cv::Mat draw_overlay(const cv::Mat& ref_rgb, const acquire::AcquireResult& r) {
   return out;
 }
 
+void save_model_with_textures(const std::string& out, const Model& m, const std::vector<cv::Mat>& rgba) {
+  // Textures first, the model last: a model file never names a texture that is not there.
+  const fs::path dir = fs::path(out).parent_path().empty() ? fs::path(".") : fs::path(out).parent_path();
+  for (std::size_t i = 0; i < rgba.size() && i < m.links.size(); ++i) {
+    cv::Mat bgra;
+    cv::cvtColor(rgba[i], bgra, cv::COLOR_RGBA2BGRA);
+    const std::string path = (dir / m.links[i].texture).string();
+    if (!cv::imwrite(path, bgra)) throw std::runtime_error(path + ": cannot write link texture");
+  }
+  std::string error;
+  if (save_model(out, m, &error) != Status::kOk) throw std::runtime_error(error);
+}
+
 int run_acquire(int argc, char** argv) {
   const Args args(argc, argv, {"out", "layers", "ref", "frames", "crop", "size", "labels-out", "overlay-out"},
                   {"quiet", "verbose", "no-split", "no-refine"});
@@ -157,16 +170,7 @@ int run_acquire(int argc, char** argv) {
   if (!r.ok())
     throw std::runtime_error(input + ": acquisition failed: " + acquire::failure_str(r.failure) + ": " + r.reason);
 
-  // Textures first, the model last: a model file never names a texture that is not there.
-  const fs::path dir = fs::path(out).parent_path().empty() ? fs::path(".") : fs::path(out).parent_path();
-  for (std::size_t i = 0; i < r.textures.size(); ++i) {
-    cv::Mat bgra;
-    cv::cvtColor(r.textures[i], bgra, cv::COLOR_RGBA2BGRA);
-    const std::string path = (dir / r.model.links[i].texture).string();
-    if (!cv::imwrite(path, bgra)) throw std::runtime_error(path + ": cannot write link texture");
-  }
-  std::string error;
-  if (save_model(out, r.model, &error) != Status::kOk) throw std::runtime_error(error);
+  save_model_with_textures(out, r.model, r.textures);
 
   std::printf(
       "acquire: %d frames, reference frame %d, %d tracks in %d motion clusters, %zu links, %zu joints, %.2f s\n",

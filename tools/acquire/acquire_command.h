@@ -4,9 +4,11 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "acquire/acquire.h"
 #include "acquire/window.h"
+#include "model/model.h"
 
 namespace mn::tools {
 
@@ -22,6 +24,11 @@ acquire::FrameWindow read_window(const std::string& input, int max_frames, cv::S
 
 /// The reference frame (RGB) with the layers tinted, link boxes and joints drawn (BGR, for imwrite).
 cv::Mat draw_overlay(const cv::Mat& ref_rgb, const acquire::AcquireResult& result);
+
+/// Saves a model as `out` with its link textures (CV_8UC4 RGBA, one per link, written
+/// under the names the model gives, beside it) first, so that a model file never names
+/// a texture that is not there. Throws std::runtime_error naming the file at fault.
+void save_model_with_textures(const std::string& out, const Model& m, const std::vector<cv::Mat>& rgba);
 
 /// Writes a colour picture of a label image (layer ids, -1 black) for people to look at.
 cv::Mat colorize_labels(const cv::Mat& labels);

@@ -8,6 +8,51 @@
 #include "core/file_io.h"
 
 namespace mn::tools {
+namespace {
+
+bool is_int(const nlohmann::json& o, const char* key) {
+  auto v = o.find(key);
+  return v != o.end() && v->is_number_integer();
+}
+bool is_num(const nlohmann::json& o, const char* key) {
+  auto v = o.find(key);
+  return v != o.end() && v->is_number();
+}
+
+// The fields eval does not need: absent is fine, present but malformed is a problem
+// (returned in words; empty when there is none), since a producer that writes them
+// wrong is broken.
+std::string parse_optional_fields(const nlohmann::json& j, PoseRecord* p) {
+  if (auto links = j.find("links"); links != j.end()) {
+    if (!links->is_array()) return "pose \"links\" is not an array";
+    for (const auto& e : *links) {
+      if (!e.is_object() || !is_int(e, "id") || !is_num(e, "x") || !is_num(e, "y") || !is_num(e, "angle") ||
+          !is_num(e, "scale"))
+        return "pose link needs integer id and numeric x, y, angle, scale";
+      p->links.push_back({e.at("id").get<int>(), e.at("x").get<double>(), e.at("y").get<double>(),
+                          e.at("angle").get<double>(), e.at("scale").get<double>()});
+    }
+  }
+  if (auto tips = j.find("tips"); tips != j.end()) {
+    if (!tips->is_array()) return "pose \"tips\" is not an array";
+    for (const auto& e : *tips) {
+      if (!e.is_object() || !is_int(e, "link") || !is_num(e, "x") || !is_num(e, "y"))
+        return "pose tip needs integer link and numeric x, y";
+      p->tips.push_back({e.at("link").get<int>(), {e.at("x").get<double>(), e.at("y").get<double>()}});
+    }
+  }
+  if (auto state = j.find("state"); state != j.end()) {
+    if (!state->is_string()) return "pose \"state\" is not a string";
+    p->state = state->get<std::string>();
+  }
+  if (auto confidence = j.find("confidence"); confidence != j.end()) {
+    if (!confidence->is_number()) return "pose \"confidence\" is not a number";
+    p->confidence = confidence->get<double>();
+  }
+  return "";
+}
+
+}  // namespace
 
 Status parse_pose_log(const std::string& text, std::vector<PoseRecord>* out, std::string* error) {
   std::istringstream in(text);
@@ -45,6 +90,8 @@ Status parse_pose_log(const std::string& text, std::vector<PoseRecord>* out, std
         return fail("pose joint needs integer parent, child and numeric x, y");
       p.joints.push_back({parent->get<int>(), child->get<int>(), {x->get<double>(), y->get<double>()}});
     }
+    if (const std::string problem = parse_optional_fields(j, &p); !problem.empty()) return fail(problem);
+    p.line = n;
     poses.push_back(std::move(p));
   }
   *out = std::move(poses);

@@ -11,7 +11,10 @@
 #include "bench/bench_command.h"
 #include "common/args.h"
 #include "eval/eval_command.h"
+#include "overlay/overlay_command.h"
+#include "replay/replay_command.h"
 #include "synth/synth_command.h"
+#include "track/track_command.h"
 
 namespace {
 
@@ -32,13 +35,19 @@ const Command kCommands[] = {
      "[--overlay-out PNG] "
      "[--no-split] [--no-refine] [--verbose] [--quiet]",
      mn::tools::run_acquire},
+    {"track", "track INPUT --model MODEL.json --out POSES.jsonl [--particles N] [--smooth] [--fps F] [--quiet]",
+     mn::tools::run_track},
+    {"replay",
+     "replay INPUT --out POSES.jsonl [--model-out MODEL.json] [--window N] [--particles N] [--smooth] [--fps F] "
+     "[--quiet]",
+     mn::tools::run_replay},
     {"bench", "bench [--json]   speed and memory measured in this run, one core", mn::tools::run_bench},
     {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
+    {"overlay",
+     "overlay INPUT --poses POSES.jsonl --out OUT [--model MODEL.json] [--fps F] [--quiet]   "
+     "OUT: a video (.avi, .mp4, .mkv) or a directory of PNGs",
+     mn::tools::run_overlay},
 };
-
-// Subcommands of the contract that later stages bring; named here so that a user
-// gets a precise answer instead of "unknown command".
-const char* const kNotYetBuilt[] = {"track", "replay", "overlay"};
 
 void usage(std::FILE* to) {
   std::fprintf(to, "usage: marionette COMMAND [ARGS]\n");
@@ -65,11 +74,6 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  for (const char* n : kNotYetBuilt)
-    if (name == n) {
-      std::fprintf(stderr, "marionette %s: not built yet in this version\n", n);
-      return 2;
-    }
   std::fprintf(stderr, "marionette: unknown command '%s'\n", name.c_str());
   usage(stderr);
   return 2;

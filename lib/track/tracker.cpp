@@ -1,0 +1,391 @@
+// SPDX-License-Identifier: Apache-2.0
+// The particle-filter tracker (see tracker.h).
+#include "track/tracker.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <utility>
+
+#include "kernels/template_cost.h"
+
+namespace mn::track {
+namespace {
+
+kernels::AffineF to_f(const Affine2& a) {
+  return {static_cast<float>(a.a11), static_cast<float>(a.a12), static_cast<float>(a.a21),
+          static_cast<float>(a.a22), static_cast<float>(a.tx),  static_cast<float>(a.ty)};
+}
+
+// splitmix64: small, fast, and the same sequence on every platform.
+std::uint64_t next_u64(std::uint64_t* s) {
+  std::uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+double uniform01(std::uint64_t* s) { return (next_u64(s) >> 11) * (1.0 / 9007199254740992.0); }
+double normal(std::uint64_t* s) {
+  // Box-Muller; one of the pair is enough here.
+  const double u1 = std::max(uniform01(s), 1e-300), u2 = uniform01(s);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+template <typename T>
+T* carve(Arena* a, std::size_t count) {
+  T* p = a->allocate_array<T>(count);
+  return p;
+}
+
+// The temperature beta at which exp(-beta (c - min)) keeps `target` effective particles
+// (ESS = (sum w)^2 / sum w^2 falls from n at beta = 0 as beta grows): log-bisection.
+double annealing_beta(const float* c, int n, double target, double* w) {
+  float lo_c = std::numeric_limits<float>::max();
+  for (int k = 0; k < n; ++k) lo_c = std::min(lo_c, c[k]);
+  auto ess = [&](double beta) {
+    double s = 0, s2 = 0;
+    for (int k = 0; k < n; ++k) {
+      w[k] = std::exp(-beta * (c[k] - lo_c));
+      s += w[k];
+      s2 += w[k] * w[k];
+    }
+    return s * s / std::max(s2, 1e-300);
+  };
+  double lo = -14.0, hi = 6.0;  // log10 beta
+  if (ess(std::pow(10.0, hi)) >= target) return std::pow(10.0, hi);
+  for (int it = 0; it < 24; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (ess(std::pow(10.0, mid)) > target ? lo : hi) = mid;
+  }
+  const double beta = std::pow(10.0, lo);
+  ess(beta);  // leaves the weights of the chosen beta in w
+  return beta;
+}
+
+}  // namespace
+
+std::string make_templates(const Model& m, const std::vector<const std::uint8_t*>& rgba,
+                           const std::vector<std::ptrdiff_t>& strides, int max_pixels, std::vector<LinkTemplate>* out) {
+  out->assign(m.links.size(), {});
+  if (rgba.size() != m.links.size() || strides.size() != m.links.size())
+    return "need one texture per link (" + std::to_string(m.links.size()) + "), got " + std::to_string(rgba.size());
+  for (std::size_t i = 0; i < m.links.size(); ++i) {
+    const BoxI& b = m.links[i].bbox;
+    if (!rgba[i] || b.w <= 0 || b.h <= 0) return "link " + std::to_string(m.links[i].id) + " has no texture";
+    int support = 0;
+    for (int v = 0; v < b.h; ++v)
+      for (int u = 0; u < b.w; ++u) support += rgba[i][v * strides[i] + 4 * u + 3] > 0;
+    if (support == 0) return "link " + std::to_string(m.links[i].id) + "'s texture is fully transparent";
+    // An even grid subsample: every step-th pixel each way.
+    const int step = std::max(1, static_cast<int>(std::ceil(std::sqrt(double(support) / std::max(1, max_pixels)))));
+    LinkTemplate& t = (*out)[i];
+    for (int v = 0; v < b.h; v += step)
+      for (int u = 0; u < b.w; u += step) {
+        const std::uint8_t* px = rgba[i] + v * strides[i] + 4 * u;
+        if (px[3] == 0) continue;
+        t.x.push_back(static_cast<float>(b.x + u));
+        t.y.push_back(static_cast<float>(b.y + v));
+        // The gray of the frames (ITU-R BT.601 luma, as cv::COLOR_RGB2GRAY).
+        t.value.push_back(0.299f * px[0] + 0.587f * px[1] + 0.114f * px[2]);
+        t.weight.push_back(px[3] / 255.0f);
+      }
+  }
+  return {};
+}
+
+std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkTemplate>& templates,
+                                         const TrackerConfig& config, std::string* why) {
+  auto fail = [&](std::string reason) {
+    if (why) *why = std::move(reason);
+    return std::unique_ptr<Tracker>();
+  };
+  if (const std::string v = validate_model(m); !v.empty()) return fail("invalid model: " + v);
+  if (templates.size() != m.links.size()) return fail("need one template per link");
+  if (config.particles < 2) return fail("need at least 2 particles");
+  std::unique_ptr<Tracker> t(new Tracker());
+  t->model_ = m;
+  t->cfg_ = config;
+  if (std::string e = build_chain(m, nullptr, &t->chain_); !e.empty()) return fail(e);
+  t->width_ = m.width;
+  t->height_ = m.height;
+  t->n_ = config.particles;
+
+  // Tips: how far each leaf's support reaches from its joint along its axis.
+  for (int c = 0; c < t->chain_.n; ++c) {
+    ChainLink& l = t->chain_.links[c];
+    if (l.parent < 0) continue;
+    int mi = 0;
+    while (m.links[mi].id != l.id) ++mi;
+    double reach = 0;
+    const LinkTemplate& tm = templates[mi];
+    for (std::size_t k = 0; k < tm.x.size(); ++k)
+      reach = std::max(reach, (tm.x[k] - l.joint.x) * l.axis.x + (tm.y[k] - l.joint.y) * l.axis.y);
+    if (reach > 0) l.tip = l.joint + reach * l.axis;
+  }
+
+  // One arena for everything the frame loop touches.
+  const std::size_t px = static_cast<std::size_t>(t->width_) * t->height_;
+  std::size_t tmpl_floats = 0;
+  for (const LinkTemplate& tm : templates) tmpl_floats += 4 * tm.x.size();
+  const std::size_t n = static_cast<std::size_t>(t->n_);
+  const std::size_t bytes = 3 * px * sizeof(float) + 2 * n * sizeof(ChainParams) + 2 * n * kMaxLinks * sizeof(Affine2) +
+                            n * sizeof(kernels::AffineF) + n * sizeof(float) + 3 * n * sizeof(double) +
+                            tmpl_floats * sizeof(float) + 64 * (16 + 4 * kMaxLinks);
+  t->arena_ = std::make_unique<Arena>(bytes);
+  if (!t->arena_->valid()) return fail("cannot allocate the tracker's " + std::to_string(bytes) + " bytes");
+  Arena* a = t->arena_.get();
+  t->frame_ = carve<float>(a, px);
+  t->gx_ = carve<float>(a, px);
+  t->gy_ = carve<float>(a, px);
+  t->particles_ = carve<ChainParams>(a, n);
+  t->scratch_ = carve<ChainParams>(a, n);
+  t->world_ = carve<Affine2>(a, n * kMaxLinks);
+  t->world_scratch_ = carve<Affine2>(a, n * kMaxLinks);
+  t->poses_ = carve<kernels::AffineF>(a, n);
+  t->costs_ = carve<float>(a, n);
+  t->weights_ = carve<double>(a, n);
+  t->particle_cost_ = carve<double>(a, n);
+  t->cost_scratch_ = carve<double>(a, n);
+  for (int c = 0; c < t->chain_.n; ++c) {
+    int mi = 0;
+    while (m.links[mi].id != t->chain_.links[c].id) ++mi;
+    const LinkTemplate& tm = templates[mi];
+    const std::size_t k = tm.x.size();
+    float* buf = carve<float>(a, 4 * k);
+    if (!buf) return fail("the tracker's arena is too small (a bug)");
+    std::copy(tm.x.begin(), tm.x.end(), buf);
+    std::copy(tm.y.begin(), tm.y.end(), buf + k);
+    std::copy(tm.value.begin(), tm.value.end(), buf + 2 * k);
+    std::copy(tm.weight.begin(), tm.weight.end(), buf + 3 * k);
+    t->tmpl_[c] = {buf, buf + k, buf + 2 * k, buf + 3 * k, k};
+  }
+  if (!t->cost_scratch_ || !t->frame_) return fail("the tracker's arena is too small (a bug)");
+  t->rng_ = config.seed;
+  t->reset();
+  return t;
+}
+
+void Tracker::reset(const ChainParams& start) {
+  estimate_ = previous_ = last_good_ = start;
+  for (int k = 0; k < n_; ++k) particles_[k] = start;
+  lost_ = false;
+  low_frames_ = good_frames_ = 0;
+}
+
+void Tracker::load_frame(const std::uint8_t* gray, std::ptrdiff_t stride) {
+  const int w = width_, h = height_;
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* row = gray + y * stride;
+    float* out = frame_ + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) out[x] = row[x];
+  }
+  // Sobel / 8 (the central-difference slope, smoothed across), borders replicated: the
+  // gradients registration uses, without OpenCV's temporary buffers in the frame loop.
+  for (int y = 0; y < h; ++y) {
+    const float* up = frame_ + static_cast<std::ptrdiff_t>(std::max(y - 1, 0)) * w;
+    const float* mid = frame_ + static_cast<std::ptrdiff_t>(y) * w;
+    const float* dn = frame_ + static_cast<std::ptrdiff_t>(std::min(y + 1, h - 1)) * w;
+    float* ox = gx_ + static_cast<std::ptrdiff_t>(y) * w;
+    float* oy = gy_ + static_cast<std::ptrdiff_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const int l = std::max(x - 1, 0), r = std::min(x + 1, w - 1);
+      ox[x] = ((up[r] - up[l]) + 2.0f * (mid[r] - mid[l]) + (dn[r] - dn[l])) * 0.125f;
+      oy[x] = ((dn[l] - up[l]) + 2.0f * (dn[x] - up[x]) + (dn[r] - up[r])) * 0.125f;
+    }
+  }
+}
+
+void Tracker::stage(int i, double spread) {
+  const ChainLink& l = chain_.links[i];
+  const int pc = param_count(chain_, i);
+  const double sd_root[4] = {cfg_.root_shift_px, cfg_.root_shift_px, cfg_.root_angle, cfg_.root_log_scale};
+  const double sd_child[2] = {cfg_.child_angle, cfg_.child_log_scale};
+  const double* sd = l.parent < 0 ? sd_root : sd_child;
+  for (int k = 0; k < n_; ++k) {
+    double* q = particles_[k].q[i];
+    for (int d = 0; d < pc; ++d) q[d] += spread * sd[d] * normal(&rng_);
+    const Affine2 local = local_transform(l, q);
+    Affine2* row = world_ + static_cast<std::ptrdiff_t>(k) * kMaxLinks;
+    row[i] = l.parent < 0 ? local : compose(row[l.parent], local);
+    poses_[k] = to_f(row[i]);
+  }
+  const kernels::PlaneF plane{frame_, width_, height_, width_};
+  kernels::template_costs(tmpl_[i], plane, poses_, static_cast<std::size_t>(n_), cfg_.outside_residual, costs_);
+  for (int k = 0; k < n_; ++k) particle_cost_[k] += costs_[k];
+  annealing_beta(costs_, n_, cfg_.effective_share * n_, weights_);
+
+  // Systematic resampling: one uniform offset, n evenly spaced pointers into the CDF.
+  double total = 0;
+  for (int k = 0; k < n_; ++k) total += weights_[k];
+  const double step = total / n_;
+  double u = uniform01(&rng_) * step, cum = weights_[0];
+  int src = 0;
+  for (int k = 0; k < n_; ++k) {
+    while (cum < u && src < n_ - 1) cum += weights_[++src];
+    scratch_[k] = particles_[src];
+    std::memcpy(world_scratch_ + static_cast<std::ptrdiff_t>(k) * kMaxLinks,
+                world_ + static_cast<std::ptrdiff_t>(src) * kMaxLinks, sizeof(Affine2) * kMaxLinks);
+    cost_scratch_[k] = particle_cost_[src];
+    u += step;
+  }
+  std::swap(particles_, scratch_);
+  std::swap(world_, world_scratch_);
+  std::swap(particle_cost_, cost_scratch_);
+}
+
+void Tracker::refine(ChainParams* p) {
+  const kernels::PlaneF image{frame_, width_, height_, width_}, gx{gx_, width_, height_, width_},
+      gy{gy_, width_, height_, width_};
+  Affine2 world[kMaxLinks];
+  for (int i = 0; i < chain_.n; ++i) {
+    const ChainLink& l = chain_.links[i];
+    const int pc = param_count(chain_, i);
+    const Affine2 parent = l.parent < 0 ? Affine2::identity() : world[l.parent];
+    double* q = p->q[i];
+    auto world_of = [&](const double* qq) { return compose(parent, local_transform(l, qq)); };
+    kernels::CostSums cur = kernels::huber_cost(tmpl_[i], image, to_f(world_of(q)), cfg_.huber);
+    for (int it = 0; it < cfg_.refine_iterations && cur.weight > 0; ++it) {
+      kernels::NormalEquations ne;
+      kernels::gauss_newton_sums(tmpl_[i], image, gx, gy, to_f(world_of(q)), cfg_.huber, &ne);
+      Eigen::Matrix<double, 6, 6> H;
+      Eigen::Matrix<double, 6, 1> g;
+      for (int r = 0, k = 0; r < 6; ++r) {
+        for (int c = 0; c <= r; ++c, ++k) H(r, c) = H(c, r) = ne.h[k];
+        g[r] = ne.g[r];
+      }
+      // How the affine parameters move with the link's own (central differences).
+      Eigen::Matrix<double, 6, 4> D = Eigen::Matrix<double, 6, 4>::Zero();
+      for (int d = 0; d < pc; ++d) {
+        double qp[4], qm[4];
+        std::copy(q, q + 4, qp);
+        std::copy(q, q + 4, qm);
+        const double h = 1e-5;
+        qp[d] += h;
+        qm[d] -= h;
+        const auto a = world_of(qp).params(), b = world_of(qm).params();
+        for (int r = 0; r < 6; ++r) D(r, d) = (a[r] - b[r]) / (2 * h);
+      }
+      // Fixed-size throughout (no heap in the frame loop): a child's two unused columns
+      // are zero, and a unit diagonal there keeps the system solvable with a zero step.
+      Eigen::Matrix4d Hq = D.transpose() * H * D;
+      const Eigen::Vector4d gq = D.transpose() * g;
+      for (int d = 0; d < 4; ++d) Hq(d, d) = d < pc ? Hq(d, d) * (1.0 + 1e-6) + 1e-9 : 1.0;
+      const Eigen::Vector4d dq = Hq.ldlt().solve(gq);
+      if (!dq.allFinite()) break;
+      bool accepted = false;
+      for (double s = 1.0; s >= 0.125 && !accepted; s *= 0.5) {
+        double cand[4];
+        for (int d = 0; d < 4; ++d) cand[d] = q[d] + (d < pc ? s * dq[d] : 0.0);
+        const kernels::CostSums c = kernels::huber_cost(tmpl_[i], image, to_f(world_of(cand)), cfg_.huber);
+        if (c.weight >= 0.5 * cur.weight &&
+            c.cost / std::max(c.weight, 1e-12) < cur.cost / std::max(cur.weight, 1e-12)) {
+          std::copy(cand, cand + 4, q);
+          cur = c;
+          accepted = true;
+        }
+      }
+      if (!accepted) break;
+    }
+    world[i] = world_of(q);
+  }
+}
+
+double Tracker::confidence(const Affine2* world, double* worst_link) const {
+  // Per link, the alpha-weighted share of template pixels the frame matches within
+  // inlier_residual (outside the frame counts as a miss); links count equally, as in Eq. 24.
+  double sum = 0;
+  for (int i = 0; i < chain_.n; ++i) {
+    const kernels::Support& s = tmpl_[i];
+    const Affine2& a = world[i];
+    double in = 0, all = 0;
+    for (std::size_t k = 0; k < s.n; ++k) {
+      all += s.weight[k];
+      const double x = a.a11 * s.x[k] + a.a12 * s.y[k] + a.tx, y = a.a21 * s.x[k] + a.a22 * s.y[k] + a.ty;
+      if (!(x >= 0 && y >= 0 && x <= width_ - 1 && y <= height_ - 1)) continue;
+      const int x0 = std::min(static_cast<int>(x), width_ - 2), y0 = std::min(static_cast<int>(y), height_ - 2);
+      const double fx = x - x0, fy = y - y0;
+      const float* r0 = frame_ + static_cast<std::ptrdiff_t>(y0) * width_ + x0;
+      const float* r1 = r0 + width_;
+      const double v = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+      if (std::fabs(v - s.value[k]) <= cfg_.inlier_residual) in += s.weight[k];
+    }
+    const double share = all > 0 ? in / all : 0.0;
+    sum += share;
+    *worst_link = i == 0 ? share : std::min(*worst_link, share);
+  }
+  return chain_.n ? sum / chain_.n : 0.0;
+}
+
+const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int frame, std::int64_t t_us) {
+  load_frame(gray, stride);
+  double spread = 1.0;
+  if (lost_) {
+    // Search widely: half the particles restart at the last good pose every frame, the
+    // other half go on from where the last frame's search left them, so that the search
+    // covers both "where the user was" and what has drifted from it.
+    for (int k = 0; k < n_; k += 2) particles_[k] = last_good_;
+    spread = cfg_.recovery_spread;
+  } else {
+    // Constant velocity: every particle moves by the estimate's last (damped) motion.
+    for (int k = 0; k < n_; ++k)
+      for (int i = 0; i < chain_.n; ++i)
+        for (int d = 0; d < 4; ++d)
+          particles_[k].q[i][d] += cfg_.velocity_damping * (estimate_.q[i][d] - previous_.q[i][d]);
+  }
+  // While searching, a second, narrower annealing layer (Deutscher et al.) settles what
+  // the wide one found before the refinement, which only converges from near by.
+  for (double layer_spread : {spread, lost_ ? 1.0 : 0.0}) {
+    if (layer_spread <= 0) break;
+    for (int k = 0; k < n_; ++k) particle_cost_[k] = 0;
+    for (int i = 0; i < chain_.n; ++i) stage(i, layer_spread);
+  }
+
+  int best = 0;
+  for (int k = 1; k < n_; ++k)
+    if (particle_cost_[k] < particle_cost_[best]) best = k;
+  ChainParams refined = particles_[best];
+  refine(&refined);
+  particles_[best] = refined;
+  previous_ = estimate_;
+  estimate_ = refined;
+
+  Affine2 world[kMaxLinks];
+  chain_transforms(chain_, estimate_, world);
+  const kernels::PlaneF plane{frame_, width_, height_, width_};
+  for (int i = 0; i < chain_.n; ++i) {
+    const kernels::AffineF f = to_f(world[i]);
+    float c = 0;
+    kernels::template_costs(tmpl_[i], plane, &f, 1, cfg_.outside_residual, &c);
+    est_cost_[i] = c;
+  }
+  double worst_link = 0;
+  const double conf = confidence(world, &worst_link);
+  if (lost_) {
+    // Back only when every link is found again, not just the big ones: a background
+    // that matches must not vouch for an arm that does not.
+    good_frames_ = worst_link >= cfg_.recover_confidence ? good_frames_ + 1 : 0;
+    if (good_frames_ >= 2) {
+      lost_ = false;
+      low_frames_ = 0;
+      previous_ = estimate_;  // no velocity across the gap
+    }
+  } else {
+    low_frames_ = conf < cfg_.lost_confidence ? low_frames_ + 1 : 0;
+    if (conf >= cfg_.lost_confidence) last_good_ = estimate_;
+    if (low_frames_ >= cfg_.lost_after) {
+      lost_ = true;
+      good_frames_ = 0;
+      estimate_ = previous_ = last_good_;
+    }
+  }
+  chain_pose(chain_, model_, world, &pose_);
+  pose_.frame = frame;
+  pose_.t_us = t_us;
+  pose_.confidence = conf;
+  pose_.state = lost_ ? TrackState::kLost : TrackState::kTracking;
+  return pose_;
+}
+
+}  // namespace mn::track

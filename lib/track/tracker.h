@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: Apache-2.0
+// Model-based tracking (paper Sect. 5): the acquired model follows the user frame by
+// frame with a particle filter over the kinematic chain's parameters (chain.h).
+//
+// Per frame:
+//  1. prediction: every particle moves by the estimate's last velocity (damped);
+//  2. partitioned sampling down the tree (MacCormick & Isard; the remedy for the
+//     exponential particle count of plain sampling): the roots first, then each child
+//     given its parent, each stage adding noise to one link's parameters only, weighing
+//     the particles by that link's term of Eq. 24 and resampling (systematic). The
+//     weights are annealed (Deutscher et al., ref. [38]): the temperature is chosen per
+//     stage so that a fixed share of the particles stays effective, whatever the cost
+//     scale of the link (texture contrast, noise);
+//  3. a short local refinement of the best particle: Gauss-Newton on each link's own
+//     parameters, parents first, through the affine normal equations of
+//     kernels::gauss_newton_sums (the same chain rule as registration's similarity model);
+//  4. confidence: the alpha-weighted share of template pixels that match the frame
+//     within `inlier_residual`. Below `lost_confidence` for `lost_after` frames the
+//     state becomes LOST: the particles are then re-seeded each frame around the last
+//     good pose, widely, until every link's own share holds above `recover_confidence`.
+//
+// Memory: everything the frame loop touches (particles, transforms, template pixels,
+// the float frame and its gradients) is carved from one arena at creation; track()
+// performs no heap allocation (tests/unit/track counts them).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/arena.h"
+#include "kernels/warp_kernels.h"
+#include "model/model.h"
+#include "track/chain.h"
+#include "track/pose.h"
+
+namespace mn::track {
+
+struct TrackerConfig {
+  int particles = 160;
+  int max_template_pixels = 1500;  // per link, an even subsample beyond this
+  // Noise per stage (standard deviations): a root's translation (px), rotation (rad) and
+  // log scale; a child's rotation about its joint (rad) and log stretch along its axis.
+  double root_shift_px = 2.5;
+  double root_angle = 0.01;
+  double root_log_scale = 0.008;
+  double child_angle = 0.06;
+  double child_log_scale = 0.02;
+  double velocity_damping = 0.7;   // share of the last frame's motion carried forward
+  double effective_share = 0.3;    // annealing: the share of particles kept effective per stage
+  int refine_iterations = 4;       // Gauss-Newton steps per link on the best particle
+  float huber = 25.0f;             // gray levels: the refinement's robust loss turns linear beyond this
+  float outside_residual = 60.0f;  // gray levels charged for a template pixel outside the frame
+  float inlier_residual = 25.0f;   // gray levels: a pixel matching within this counts for confidence
+  double lost_confidence = 0.35;
+  int lost_after = 3;  // frames below lost_confidence before the state is LOST
+  double recover_confidence = 0.7;
+  double recovery_spread = 4.0;  // noise multiple while LOST
+  std::uint64_t seed = 1;
+};
+
+/// One link's template: reference-frame pixel positions, gray values and alpha (Eq. 24's J_i, lambda_i).
+struct LinkTemplate {
+  std::vector<float> x, y, value, weight;
+};
+
+/// Templates from the model's RGBA link textures (`textures[i]` for m.links[i], CV_8UC4
+/// as RGBA, the link's bbox in size; alpha is the support), subsampled evenly to at most
+/// `max_pixels` each. Empty string on success, else which texture is unusable.
+std::string make_templates(const Model& m, const std::vector<const std::uint8_t*>& rgba,
+                           const std::vector<std::ptrdiff_t>& strides, int max_pixels, std::vector<LinkTemplate>* out);
+
+class Tracker {
+ public:
+  /// The tracker for `m` on width x height frames, or nullptr with the reason in *why.
+  /// `templates[i]` belongs to m.links[i].
+  static std::unique_ptr<Tracker> create(const Model& m, const std::vector<LinkTemplate>& templates,
+                                         const TrackerConfig& config, std::string* why);
+
+  /// Starts again from `start` (default: the reference pose) with the particles around it.
+  void reset(const ChainParams& start = {});
+
+  /// Tracks one 8-bit gray frame (the model's size). Allocation-free.
+  const Pose& track(const std::uint8_t* gray, std::ptrdiff_t stride, int frame, std::int64_t t_us);
+
+  const Pose& pose() const { return pose_; }
+  const ChainParams& estimate() const { return estimate_; }
+  const KinematicChain& chain() const { return chain_; }
+  /// Eq. 24's per-link mean squared residual at the estimate (after the last track()).
+  double link_cost(int chain_index) const { return est_cost_[chain_index]; }
+  std::size_t arena_bytes() const { return arena_ ? arena_->capacity() : 0; }
+
+ private:
+  Tracker() = default;
+  void load_frame(const std::uint8_t* gray, std::ptrdiff_t stride);
+  void stage(int link, double spread);
+  void refine(ChainParams* p);
+  /// The mean over links of their matching share; *worst_link gets the lowest share.
+  double confidence(const Affine2* world, double* worst_link) const;
+
+  Model model_;
+  KinematicChain chain_;
+  TrackerConfig cfg_;
+  int width_ = 0, height_ = 0, n_ = 0;
+  std::unique_ptr<Arena> arena_;
+  // Arena-backed buffers.
+  float *frame_ = nullptr, *gx_ = nullptr, *gy_ = nullptr;
+  ChainParams *particles_ = nullptr, *scratch_ = nullptr;
+  Affine2 *world_ = nullptr, *world_scratch_ = nullptr;  // n_ x kMaxLinks
+  kernels::AffineF* poses_ = nullptr;
+  float* costs_ = nullptr;
+  double *weights_ = nullptr, *particle_cost_ = nullptr, *cost_scratch_ = nullptr;
+  kernels::Support tmpl_[kMaxLinks];
+  // The estimate and its history.
+  ChainParams estimate_, previous_, last_good_;
+  double est_cost_[kMaxLinks] = {};
+  bool lost_ = false;
+  int low_frames_ = 0, good_frames_ = 0;
+  std::uint64_t rng_ = 1;
+  Pose pose_;
+};
+
+}  // namespace mn::track

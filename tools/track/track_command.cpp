@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: Apache-2.0
+// `marionette track` (see track_command.h).
+//
+// The model's pose is known at its reference frame (the identity of every link), so the
+// track starts there and runs forward to the end; the frames before it are tracked
+// backward from it with a second pass, so that every frame gets a pose. The file holds
+// hello, model, then one pose per frame in frame order.
+#include "track/track_command.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "common/args.h"
+#include "common/frame_source.h"
+#include "common/progress.h"
+#include "model/model_io.h"
+#include "track/one_euro.h"
+#include "track/pose_stream.h"
+
+namespace fs = std::filesystem;
+
+namespace mn::tools {
+
+std::vector<cv::Mat> load_link_textures(const std::string& model_path, const Model& m) {
+  const fs::path dir = fs::path(model_path).parent_path();
+  std::vector<cv::Mat> out;
+  for (const ModelLink& l : m.links) {
+    if (l.texture.empty()) throw std::runtime_error(model_path + ": link " + std::to_string(l.id) + " has no texture");
+    const std::string path = (dir / l.texture).string();
+    cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (img.empty()) throw std::runtime_error(path + ": cannot read link " + std::to_string(l.id) + "'s texture");
+    if (img.type() != CV_8UC4)
+      throw std::runtime_error(path + ": link texture must be 8-bit RGBA (alpha is the support)");
+    if (img.cols != l.bbox.w || img.rows != l.bbox.h)
+      throw std::runtime_error(path + ": texture is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+                               " but link " + std::to_string(l.id) + "'s box is " + std::to_string(l.bbox.w) + "x" +
+                               std::to_string(l.bbox.h));
+    cv::cvtColor(img, img, cv::COLOR_BGRA2RGBA);
+    out.push_back(img);
+  }
+  return out;
+}
+
+std::unique_ptr<track::Tracker> make_tracker(const Model& m, const std::vector<cv::Mat>& textures,
+                                             const track::TrackerConfig& config) {
+  std::vector<const std::uint8_t*> px;
+  std::vector<std::ptrdiff_t> strides;
+  for (const cv::Mat& t : textures) {
+    px.push_back(t.ptr<std::uint8_t>());
+    strides.push_back(static_cast<std::ptrdiff_t>(t.step));
+  }
+  std::vector<track::LinkTemplate> templates;
+  if (std::string e = track::make_templates(m, px, strides, config.max_template_pixels, &templates); !e.empty())
+    throw std::runtime_error(e);
+  std::string why;
+  auto tracker = track::Tracker::create(m, templates, config, &why);
+  if (!tracker) throw std::runtime_error("cannot track this model: " + why);
+  return tracker;
+}
+
+namespace {
+
+cv::Mat to_gray(const cv::Mat& bgr) {
+  cv::Mat g;
+  cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+}  // namespace
+
+int run_track(int argc, char** argv) {
+  const Args args(argc, argv, {"model", "out", "particles", "fps"}, {"quiet", "smooth"});
+  args.expect_positional(1, "INPUT (a frames directory or a video file)");
+  const std::string input = args.positional()[0];
+  const std::string model_path = args.required("model");
+  const std::string out_path = args.required("out");
+  track::TrackerConfig cfg;
+  cfg.particles = static_cast<int>(args.integer("particles", cfg.particles, 2, 100000));
+  const double fps = args.real("fps", 30.0, 1.0, 1000.0);
+
+  Model m;
+  std::string error;
+  if (load_model(model_path, &m, &error) != Status::kOk) throw std::runtime_error(error);
+  const std::vector<cv::Mat> textures = load_link_textures(model_path, m);
+  auto src = FrameSource::open(input);
+  if (src->width() != m.width || src->height() != m.height)
+    throw std::runtime_error(input + ": frames are " + std::to_string(src->width()) + "x" +
+                             std::to_string(src->height()) + " but the model is " + std::to_string(m.width) + "x" +
+                             std::to_string(m.height));
+  auto tracker = make_tracker(m, textures, cfg);
+  track::PoseSmoother smoother;
+  smoother.set_enabled(args.flag("smooth"));
+
+  std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error(out_path + ": cannot write the poses");
+  out << track::hello_message(m.width, m.height) << track::model_message(m, 1);
+  std::vector<char> line(track::pose_message_capacity(static_cast<int>(m.links.size())));
+  long seq = 0, lost = 0, tracked = 0;
+  double track_seconds = 0;
+  auto emit = [&](track::Pose p) {
+    smoother.smooth(&p);
+    const int n = track::format_pose_message(p, seq++, 1, line.data(), line.size());
+    if (n < 0) throw std::runtime_error("a pose message did not fit its buffer (a bug)");
+    out.write(line.data(), n);
+    lost += p.state == track::TrackState::kLost;
+  };
+  auto timed_track = [&](const cv::Mat& gray, int frame) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const track::Pose& p = tracker->track(gray.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(gray.step), frame,
+                                          static_cast<std::int64_t>(std::llround(frame * 1e6 / fps)));
+    track_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++tracked;
+    return p;
+  };
+
+  // Frames up to the reference are kept: the backward pass needs them once it is reached.
+  const int ref = m.reference_frame;
+  std::vector<cv::Mat> before;
+  Progress progress("track", src->count() > 0 ? src->count() : 0);
+  cv::Mat bgr;
+  int frames = 0;
+  while (src->next(&bgr)) {
+    const int f = src->index();
+    ++frames;
+    if (!args.flag("quiet")) progress.update(frames);
+    if (f < ref) {
+      before.push_back(to_gray(bgr));
+      continue;
+    }
+    const cv::Mat gray = to_gray(bgr);
+    if (f == ref) {
+      // Backward from the reference over the kept frames, emitted in frame order.
+      std::vector<track::Pose> back(before.size());
+      tracker->reset();
+      tracker->track(gray.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(gray.step), f, 0);
+      for (int b = static_cast<int>(before.size()) - 1; b >= 0; --b) back[b] = timed_track(before[b], b);
+      before.clear();
+      for (const track::Pose& p : back) emit(p);
+      tracker->reset();
+    }
+    emit(timed_track(gray, f));
+  }
+  progress.finish();
+  if (frames <= ref)
+    throw std::runtime_error(input + ": has " + std::to_string(frames) +
+                             " frames, but the model's reference frame is " + std::to_string(ref));
+  out.flush();
+  if (!out) throw std::runtime_error(out_path + ": write failed");
+  std::printf("track: %ld frames, %ld lost, %.0f frames/s tracking (%d particles)\n", tracked, lost,
+              tracked / std::max(track_seconds, 1e-9), cfg.particles);
+  std::printf("track: poses written to %s\n", out_path.c_str());
+  return 0;
+}
+
+}  // namespace mn::tools
