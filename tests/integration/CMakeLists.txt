@@ -14,3 +14,5 @@ mn_add_test(middlebury_affine_test integration SOURCES middlebury_affine_test.cp
 mn_add_test(overlay_cli_test integration SOURCES overlay_cli_test.cpp cli_runner.cpp
   LIBS nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 add_dependencies(overlay_cli_test marionette_cli)
+mn_add_test(track_cli_test integration SOURCES track_cli_test.cpp cli_runner.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(track_cli_test marionette_cli)
