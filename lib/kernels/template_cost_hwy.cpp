@@ -35,9 +35,9 @@ namespace hn = hwy::HWY_NAMESPACE;
 
 using DF = hn::ScalableTag<float>;
 using DI = hn::RebindToSigned<DF>;
+using DU = hn::RebindToUnsigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
-using DU = hn::RebindToUnsigned<DF>;
 using MF = hn::Mask<DF>;
 using MI = hn::Mask<DI>;
 
@@ -135,10 +135,9 @@ HWY_INLINE bool SampleByLoads(const PlaneF& p, bool rows_descend, MF inside, VI 
   if (xb > last_column) return false;
   const MI fits_b = Fits(xb, yb, x0, y0);
   if (!hn::AllTrue(di, hn::Or(hn::Or(fits_a, fits_b), no_sample))) return false;
-  const VF from_b = SampleWindow(p, xb, yb, fits_b, x0, y0, fx, fy);
-  *v = hn::AllFalse(di, fits_a)
-           ? from_b
-           : hn::IfThenElse(hn::RebindMask(DF(), fits_a), SampleWindow(p, xa, ya, fits_a, x0, y0, fx, fy), from_b);
+  *v = SampleWindow(p, xb, yb, fits_b, x0, y0, fx, fy);
+  if (!hn::AllFalse(di, fits_a))
+    *v = hn::IfThenElse(hn::RebindMask(DF(), fits_a), SampleWindow(p, xa, ya, fits_a, x0, y0, fx, fy), *v);
   return true;
 }
 

@@ -7,6 +7,12 @@
 //                              the motion-estimation kernels (E-step residual row, Huber
 //                              cost, Gauss-Newton sums, mean-field sweep) in Highway vs
 //                              their scalar references, 640x480 frame, geometric mean
+//   kernel_speedup_vs_opencv   the tracker's template cost (Eq. 24, kernels::template_costs)
+//                              vs the same cost composed from OpenCV calls (warpAffine,
+//                              subtract, multiply, sum), both one core, in this run: a
+//                              640x480 frame, the upper-body model's 5 link templates
+//                              (elliptic alpha in a 300x300 and four 40x110 boxes), 200
+//                              perturbed poses each; OpenCV time / Highway time
 //   acquire_s                  wall time of acquire_model on the upper-body window
 //                              (60 frames, 640x480, N_F = 4), one thread
 //   acquire_peak_mib           how far that raised the process's peak resident memory
@@ -24,6 +30,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
 
@@ -32,6 +39,7 @@
 #include "common/args.h"
 #include "common/progress.h"
 #include "core/pixel_format.h"
+#include "kernels/template_cost.h"
 #include "kernels/warp_kernels.h"
 #include "synth/synth_command.h"
 
@@ -220,6 +228,141 @@ double warp_kernels_speedup() {
   return run_and_compare({std::begin(names), std::end(names)});
 }
 
+// One link for the template-cost benchmark: its box, in both the kernel's layout (the
+// Support of the pixels with alpha > 0) and OpenCV's (the whole box as Mats), and its
+// candidate poses (box coordinates to frame coordinates) in both forms.
+struct BenchLink {
+  cv::Mat tmpl, alpha;  // box-sized, CV_32F
+  double alpha_sum = 0.0;
+  std::vector<float> x, y, value, weight;
+  std::vector<kernels::AffineF> poses;
+  std::vector<cv::Mat> warps;  // 2x3 CV_64F, the same maps as `poses`
+  kernels::Support support() const { return {x.data(), y.data(), value.data(), weight.data(), x.size()}; }
+};
+
+// The upper-body model's links as the tracker sees them: a torso box and four limb
+// boxes placed on a smooth frame, each template cut from the frame where the box lies,
+// alpha an ellipse inscribed in the box (1 inside, falling to 0 at its rim), and 200
+// near-rigid perturbations of that placement (+-3 degrees, +-3% scale, +-4 px).
+std::vector<BenchLink> make_bench_links(const cv::Mat& frame, int particles) {
+  struct Box {
+    int x, y, w, h;
+  };
+  const Box boxes[] = {
+      {170, 90, 300, 300}, {110, 100, 40, 110}, {490, 100, 40, 110}, {100, 220, 40, 110}, {500, 220, 40, 110}};
+  cv::RNG rng(7);
+  std::vector<BenchLink> links;
+  for (const Box& b : boxes) {
+    BenchLink l;
+    frame(cv::Rect(b.x, b.y, b.w, b.h)).copyTo(l.tmpl);
+    l.alpha.create(b.h, b.w, CV_32F);
+    const float cx = 0.5f * (b.w - 1), cy = 0.5f * (b.h - 1);
+    for (int y = 0; y < b.h; ++y)
+      for (int x = 0; x < b.w; ++x) {
+        const float ex = (x - cx) / (0.5f * b.w), ey = (y - cy) / (0.5f * b.h);
+        const float a = std::min(1.0f, std::max(0.0f, 4.0f * (1.0f - ex * ex - ey * ey)));
+        l.alpha.at<float>(y, x) = a;
+        if (a > 0.0f) {
+          l.x.push_back(static_cast<float>(x));
+          l.y.push_back(static_cast<float>(y));
+          l.value.push_back(l.tmpl.at<float>(y, x));
+          l.weight.push_back(a);
+          l.alpha_sum += a;
+        }
+      }
+    for (int k = 0; k < particles; ++k) {
+      const double angle = rng.uniform(-3.0, 3.0) * CV_PI / 180.0, scale = 1.0 + rng.uniform(-0.03, 0.03);
+      const double c = scale * std::cos(angle), s = scale * std::sin(angle);
+      // Rotate and scale about the box centre, then move the box to its place plus a shift.
+      const double tx = b.x + cx + rng.uniform(-4.0, 4.0) - (c * cx - s * cy);
+      const double ty = b.y + cy + rng.uniform(-4.0, 4.0) - (s * cx + c * cy);
+      l.poses.push_back({static_cast<float>(c), static_cast<float>(-s), static_cast<float>(s), static_cast<float>(c),
+                         static_cast<float>(tx), static_cast<float>(ty)});
+      l.warps.push_back((cv::Mat_<double>(2, 3) << c, -s, tx, s, c, ty));
+    }
+    links.push_back(std::move(l));
+  }
+  return links;
+}
+
+// Eq. 24's cost of one pose from OpenCV calls: the frame pulled back onto the box, the
+// squared difference, weighted by alpha, summed. The scratch Mats keep their buffers
+// from call to call, so OpenCV does not allocate in the loop either.
+struct OpenCvScratch {
+  cv::Mat patch, diff, sq, weighted;
+};
+double opencv_template_cost(const cv::Mat& frame, const BenchLink& l, const cv::Mat& warp, float outside_value,
+                            OpenCvScratch& s) {
+  cv::warpAffine(frame, s.patch, warp, l.tmpl.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                 cv::Scalar(outside_value));
+  cv::subtract(l.tmpl, s.patch, s.diff);
+  cv::multiply(s.diff, s.diff, s.sq);
+  cv::multiply(s.sq, l.alpha, s.weighted);
+  return cv::sum(s.weighted)[0] / l.alpha_sum;
+}
+
+struct TemplateCostFigures {
+  double speedup = 0.0, hwy_ns_per_pose = 0.0, opencv_ns_per_pose = 0.0;
+  double largest_difference = 0.0;  // between the two costs, relative to the mean cost
+};
+
+// template_costs vs the OpenCV composition on the same frame, templates and poses, both
+// measured now on one core (run_bench sets OpenCV to one thread).
+TemplateCostFigures template_cost_speedup() {
+  const int w = 640, h = 480, particles = 200;
+  static cv::Mat frame;
+  cv::Mat noise(h, w, CV_32F);
+  cv::RNG(11).fill(noise, cv::RNG::UNIFORM, 0.0, 255.0);
+  cv::GaussianBlur(noise, frame, cv::Size(0, 0), 2.0);
+  cv::normalize(frame, frame, 0.0, 255.0, cv::NORM_MINMAX);
+  static std::vector<BenchLink> links;
+  links = make_bench_links(frame, particles);
+  const kernels::PlaneF plane{frame.ptr<float>(), w, h, static_cast<std::ptrdiff_t>(frame.step1())};
+  constexpr float kOutside = 255.0f;
+  static std::vector<float> costs(particles);
+  static OpenCvScratch scratch;
+
+  // The two must compute the same thing (up to OpenCV's 1/32-pixel interpolation).
+  TemplateCostFigures f;
+  double cost_sum = 0.0;
+  std::size_t poses = 0;
+  for (const BenchLink& l : links) {
+    kernels::template_costs(l.support(), plane, l.poses.data(), l.poses.size(), kOutside, costs.data());
+    for (std::size_t k = 0; k < l.poses.size(); ++k) {
+      const double reference = opencv_template_cost(frame, l, l.warps[k], kOutside, scratch);
+      f.largest_difference = std::max(f.largest_difference, std::fabs(reference - costs[k]));
+      cost_sum += reference;
+    }
+    poses += l.poses.size();
+  }
+  f.largest_difference /= cost_sum / static_cast<double>(poses);
+
+  benchmark::RegisterBenchmark("template_cost/hwy", [plane](benchmark::State& st) {
+    for (auto _ : st) {
+      for (const BenchLink& l : links)
+        kernels::template_costs(l.support(), plane, l.poses.data(), l.poses.size(), kOutside, costs.data());
+      benchmark::DoNotOptimize(costs.data());
+      benchmark::ClobberMemory();
+    }
+  })->MinTime(0.3);
+  benchmark::RegisterBenchmark("template_cost/opencv", [](benchmark::State& st) {
+    for (auto _ : st) {
+      for (const BenchLink& l : links)
+        for (std::size_t k = 0; k < l.poses.size(); ++k)
+          costs[k] = static_cast<float>(opencv_template_cost(frame, l, l.warps[k], kOutside, scratch));
+      benchmark::DoNotOptimize(costs.data());
+      benchmark::ClobberMemory();
+    }
+  })->MinTime(0.3);
+  CollectingReporter rep;
+  benchmark::RunSpecifiedBenchmarks(&rep);
+  benchmark::ClearRegisteredBenchmarks();
+  f.hwy_ns_per_pose = rep.ns.at("template_cost/hwy") / static_cast<double>(poses);
+  f.opencv_ns_per_pose = rep.ns.at("template_cost/opencv") / static_cast<double>(poses);
+  f.speedup = f.opencv_ns_per_pose / f.hwy_ns_per_pose;
+  return f;
+}
+
 }  // namespace
 
 int run_bench(int argc, char** argv) {
@@ -233,11 +376,13 @@ int run_bench(int argc, char** argv) {
 
   const double speedup = convert_speedup();
   const double warp_speedup = warp_kernels_speedup();
+  const TemplateCostFigures tc = template_cost_speedup();
   const AcquireFigures acq = bench_acquire();
   if (args.flag("json")) {
     nlohmann::ordered_json j;
     j["convert_speedup_vs_scalar"] = speedup;
     j["warp_kernels_speedup_vs_scalar"] = warp_speedup;
+    j["kernel_speedup_vs_opencv"] = tc.speedup;
     j["acquire_s"] = acq.seconds;
     j["acquire_peak_mib"] = acq.peak_mib;
     std::printf("%s\n", j.dump().c_str());
@@ -245,6 +390,10 @@ int run_bench(int argc, char** argv) {
     std::printf("convert_speedup_vs_scalar  %.2f x  (Highway vs scalar reference, 640x480 YUYV/NV12/BGR24)\n", speedup);
     std::printf("warp_kernels_speedup_vs_scalar %.2f x  (E-step row, Huber cost, Gauss-Newton sums, mean field)\n",
                 warp_speedup);
+    std::printf(
+        "kernel_speedup_vs_opencv   %.2f x  (template cost, 5 links x 200 poses, 640x480: %.1f vs %.1f us a pose; "
+        "costs agree to %.1e of the mean)\n",
+        tc.speedup, 1e-3 * tc.hwy_ns_per_pose, 1e-3 * tc.opencv_ns_per_pose, tc.largest_difference);
     std::printf("acquire_s                  %.2f s  (upper-body, 60 frames 640x480, one thread; %d joints)\n",
                 acq.seconds, acq.joints);
     std::printf("acquire_peak_mib           %.1f MiB (rise of peak RSS during acquisition)\n", acq.peak_mib);
