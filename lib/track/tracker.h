@@ -50,7 +50,7 @@ struct TrackerConfig {
   double child_log_scale = 0.02;
   double velocity_damping = 0.7;   // share of the last frame's motion carried forward
   double effective_share = 0.3;    // annealing: the share of particles kept effective per stage
-  int refine_iterations = 4;       // Gauss-Newton steps per link on the best particle
+  int refine_iterations = 8;       // Gauss-Newton steps per link on the best particle
   float huber = 25.0f;             // gray levels: the refinement's robust loss turns linear beyond this
   float outside_residual = 60.0f;  // gray levels charged for a template pixel outside the frame
   float inlier_residual = 25.0f;   // gray levels: a pixel matching within this counts for confidence
