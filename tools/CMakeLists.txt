@@ -2,6 +2,7 @@
 # The host CLI `marionette` and the libraries behind its subcommands, which the
 # integration tests link too.
 add_library(marionette_tool_common STATIC common/args.cpp common/progress.cpp common/frame_source.cpp
+  common/alloc_counter.cpp
   common/ground_truth.cpp)
 target_include_directories(marionette_tool_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(marionette_tool_common PUBLIC marionette_core ${OpenCV_LIBS}

@@ -169,6 +169,7 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
 
 void Tracker::reset(const ChainParams& start) {
   estimate_ = previous_ = last_good_ = start;
+  for (double& c : cost_baseline_) c = -1;
   for (int k = 0; k < n_; ++k) particles_[k] = start;
   lost_ = false;
   low_frames_ = good_frames_ = 0;
@@ -183,17 +184,24 @@ void Tracker::load_frame(const std::uint8_t* gray, std::ptrdiff_t stride) {
   }
   // Sobel / 8 (the central-difference slope, smoothed across), borders replicated: the
   // gradients registration uses, without OpenCV's temporary buffers in the frame loop.
+  // The interior has no clamping, so that the compiler vectorises it; the two border
+  // columns are done apart.
   for (int y = 0; y < h; ++y) {
     const float* up = frame_ + static_cast<std::ptrdiff_t>(std::max(y - 1, 0)) * w;
     const float* mid = frame_ + static_cast<std::ptrdiff_t>(y) * w;
     const float* dn = frame_ + static_cast<std::ptrdiff_t>(std::min(y + 1, h - 1)) * w;
-    float* ox = gx_ + static_cast<std::ptrdiff_t>(y) * w;
-    float* oy = gy_ + static_cast<std::ptrdiff_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
-      const int l = std::max(x - 1, 0), r = std::min(x + 1, w - 1);
+    float* __restrict ox = gx_ + static_cast<std::ptrdiff_t>(y) * w;
+    float* __restrict oy = gy_ + static_cast<std::ptrdiff_t>(y) * w;
+    auto at = [&](int x, int l, int r) {
       ox[x] = ((up[r] - up[l]) + 2.0f * (mid[r] - mid[l]) + (dn[r] - dn[l])) * 0.125f;
       oy[x] = ((dn[l] - up[l]) + 2.0f * (dn[x] - up[x]) + (dn[r] - up[r])) * 0.125f;
+    };
+    at(0, 0, std::min(1, w - 1));
+    for (int x = 1; x < w - 1; ++x) {
+      ox[x] = ((up[x + 1] - up[x - 1]) + 2.0f * (mid[x + 1] - mid[x - 1]) + (dn[x + 1] - dn[x - 1])) * 0.125f;
+      oy[x] = ((dn[x - 1] - up[x - 1]) + 2.0f * (dn[x] - up[x]) + (dn[x + 1] - up[x + 1])) * 0.125f;
     }
+    if (w > 1) at(w - 1, w - 2, w - 1);
   }
 }
 
@@ -365,7 +373,13 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
   if (lost_) {
     // Back only when every link is found again, not just the big ones: a background
     // that matches must not vouch for an arm that does not.
-    good_frames_ = worst_link >= cfg_.recover_confidence ? good_frames_ + 1 : 0;
+    // And each link's Eq. 24 cost must be back near what it was while tracking went
+    // well: a plain sleeve laid over any region of its colour matches most of its
+    // pixels within the inlier band, but not at its usual cost.
+    bool costs_back = true;
+    for (int i = 0; i < chain_.n; ++i)
+      costs_back = costs_back && est_cost_[i] <= cfg_.recover_cost_ratio * cost_baseline_[i] + cfg_.recover_cost_floor;
+    good_frames_ = worst_link >= cfg_.recover_confidence && costs_back ? good_frames_ + 1 : 0;
     if (good_frames_ >= 2) {
       lost_ = false;
       low_frames_ = 0;
@@ -373,7 +387,12 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
     }
   } else {
     low_frames_ = conf < cfg_.lost_confidence ? low_frames_ + 1 : 0;
-    if (conf >= cfg_.lost_confidence) last_good_ = estimate_;
+    if (conf >= cfg_.lost_confidence) {
+      last_good_ = estimate_;
+      // Each link's usual cost, a slow running mean (the first good frame starts it).
+      for (int i = 0; i < chain_.n; ++i)
+        cost_baseline_[i] = cost_baseline_[i] < 0 ? est_cost_[i] : 0.95 * cost_baseline_[i] + 0.05 * est_cost_[i];
+    }
     if (low_frames_ >= cfg_.lost_after) {
       lost_ = true;
       good_frames_ = 0;

@@ -17,7 +17,8 @@
 //  4. confidence: the alpha-weighted share of template pixels that match the frame
 //     within `inlier_residual`. Below `lost_confidence` for `lost_after` frames the
 //     state becomes LOST: the particles are then re-seeded each frame around the last
-//     good pose, widely, until every link's own share holds above `recover_confidence`.
+//     good pose, widely, until every link's own share holds above `recover_confidence`
+//     and every link's cost is back near its usual one, for two frames.
 //
 // Memory: everything the frame loop touches (particles, transforms, template pixels,
 // the float frame and its gradients) is carved from one arena at creation; track()
@@ -40,7 +41,7 @@ namespace mn::track {
 
 struct TrackerConfig {
   int particles = 160;
-  int max_template_pixels = 1500;  // per link, an even subsample beyond this
+  int max_template_pixels = 1000;  // per link, an even subsample beyond this
   // Noise per stage (standard deviations): a root's translation (px), rotation (rad) and
   // log scale; a child's rotation about its joint (rad) and log stretch along its axis.
   double root_shift_px = 2.5;
@@ -57,7 +58,9 @@ struct TrackerConfig {
   double lost_confidence = 0.35;
   int lost_after = 3;  // frames below lost_confidence before the state is LOST
   double recover_confidence = 0.7;
-  double recovery_spread = 4.0;  // noise multiple while LOST
+  double recover_cost_ratio = 2.0;   // ... and every link's cost within this of its usual one
+  double recover_cost_floor = 40.0;  // ... plus this (gray levels squared: noise's own share)
+  double recovery_spread = 4.0;      // noise multiple while LOST
   std::uint64_t seed = 1;
 };
 
@@ -116,6 +119,7 @@ class Tracker {
   // The estimate and its history.
   ChainParams estimate_, previous_, last_good_;
   double est_cost_[kMaxLinks] = {};
+  double cost_baseline_[kMaxLinks] = {};  // per link, its usual cost while tracking goes well
   bool lost_ = false;
   int low_frames_ = 0, good_frames_ = 0;
   std::uint64_t rng_ = 1;

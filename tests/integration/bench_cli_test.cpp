@@ -16,14 +16,22 @@ TEST(BenchCli, JsonHoldsMeasuredFiguresOnly) {
   const RunResult r = run_marionette({"bench", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);  // throws if anything else was printed
-  for (const char* key :
-       {"convert_speedup_vs_scalar", "warp_kernels_speedup_vs_scalar", "acquire_s", "acquire_peak_mib"}) {
+  for (const char* key : {"convert_speedup_vs_scalar", "warp_kernels_speedup_vs_scalar", "kernel_speedup_vs_opencv",
+                          "acquire_s", "acquire_peak_mib", "track_fps", "track_p99_ms"}) {
     ASSERT_TRUE(j.contains(key)) << key;
     const double v = j[key].get<double>();
     EXPECT_TRUE(std::isfinite(v) && v > 0.0) << key << " = " << v;
   }
+  // A count (zero is the goal, and the unit test enforces it): present, finite, not negative.
+  ASSERT_TRUE(j.contains("allocs_per_frame"));
+  const double allocs = j["allocs_per_frame"].get<double>();
+  EXPECT_TRUE(std::isfinite(allocs) && allocs >= 0.0) << allocs;
   // Keys of later stages stay absent until they are measured.
-  EXPECT_FALSE(j.contains("track_fps"));
+  for (const auto& [key, value] : j.items())
+    EXPECT_TRUE(key == "convert_speedup_vs_scalar" || key == "warp_kernels_speedup_vs_scalar" ||
+                key == "kernel_speedup_vs_opencv" || key == "acquire_s" || key == "acquire_peak_mib" ||
+                key == "track_fps" || key == "track_p99_ms" || key == "allocs_per_frame")
+        << "unexpected key " << key;
 }
 
 }  // namespace

@@ -17,6 +17,12 @@
 //                              (60 frames, 640x480, N_F = 4), one thread
 //   acquire_peak_mib           how far that raised the process's peak resident memory
 //                              (the 60 input frames it is given are not included)
+//   track_fps                  frames a second tracking that window's acquired model
+//                              through frames 10-159 of the same sequence (640x480,
+//                              the tracker's default particle count), one thread
+//   track_p99_ms               the 99th percentile of those frames' tracking times
+//   allocs_per_frame           operator new calls per tracked frame (after a 5-frame
+//                              warm-up); absent in sanitizer builds, which keep their allocator
 #include "bench/bench_command.h"
 
 #include <benchmark/benchmark.h>
@@ -36,12 +42,14 @@
 
 #include "acquire/acquire.h"
 #include "acquire/acquire_command.h"
+#include "common/alloc_counter.h"
 #include "common/args.h"
 #include "common/progress.h"
 #include "core/pixel_format.h"
 #include "kernels/template_cost.h"
 #include "kernels/warp_kernels.h"
 #include "synth/synth_command.h"
+#include "track/tracker.h"
 
 namespace mn::tools {
 namespace {
@@ -115,7 +123,49 @@ double convert_speedup() {
 struct AcquireFigures {
   double seconds = 0.0, peak_mib = 0.0;
   int joints = 0;
+  // Tracking the acquired model on: frames per second, p99 latency, allocations a frame (-1: not counted).
+  double track_fps = 0.0, track_p99_ms = 0.0, allocs_per_frame = -1.0;
+  int tracked = 0;
 };
+
+// Tracks `m` from its reference frame through the window and on through `rest`, timing
+// each frame; the figures go into *f.
+void bench_track(const acquire::AcquireResult& r, const acquire::FrameWindow& window, const std::vector<cv::Mat>& rest,
+                 AcquireFigures* f) {
+  std::vector<const std::uint8_t*> px;
+  std::vector<std::ptrdiff_t> strides;
+  for (const cv::Mat& t : r.textures) {
+    px.push_back(t.ptr<std::uint8_t>());
+    strides.push_back(static_cast<std::ptrdiff_t>(t.step));
+  }
+  const track::TrackerConfig cfg;
+  std::vector<track::LinkTemplate> templates;
+  std::string why = track::make_templates(r.model, px, strides, cfg.max_template_pixels, &templates);
+  auto tracker = why.empty() ? track::Tracker::create(r.model, templates, cfg, &why) : nullptr;
+  if (!tracker) throw std::runtime_error("bench: cannot track the acquired model: " + why);
+  std::vector<const cv::Mat*> frames;
+  for (int i = r.model.reference_frame - window.first_index; i < window.size(); ++i) frames.push_back(&window.gray[i]);
+  for (const cv::Mat& g : rest) frames.push_back(&g);
+  std::vector<double> ms;
+  ms.reserve(frames.size());  // no allocation of the bench's own inside the counted frames
+  const int warm_up = 5;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const cv::Mat& g = *frames[i];
+    if (static_cast<int>(i) == warm_up && alloc_counting_available()) alloc_count_start();
+    const auto t0 = std::chrono::steady_clock::now();
+    tracker->track(g.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(g.step), static_cast<int>(i), 0);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  alloc_count_stop();
+  if (alloc_counting_available() && static_cast<int>(frames.size()) > warm_up)
+    f->allocs_per_frame = static_cast<double>(alloc_count()) / static_cast<double>(frames.size() - warm_up);
+  double total = 0;
+  for (double v : ms) total += v;
+  f->tracked = static_cast<int>(ms.size());
+  f->track_fps = 1e3 * static_cast<double>(ms.size()) / total;
+  std::sort(ms.begin(), ms.end());
+  f->track_p99_ms = ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(ms.size())))];
+}
 
 AcquireFigures bench_acquire() {
   char dir_template[] = "/tmp/mn_bench_XXXXXX";
@@ -130,6 +180,7 @@ AcquireFigures bench_acquire() {
       SynthOptions o;
       o.scene = "upper-body";
       o.out_dir = dir;
+      o.frames = 160;  // 60 to acquire from, all 160 to track
       write_sequence(o);
       _exit(0);
     } catch (...) {
@@ -147,6 +198,10 @@ AcquireFigures bench_acquire() {
   f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   f.peak_mib = peak_rss_mib() - before;
   f.joints = static_cast<int>(r.model.joints.size());
+  if (r.ok()) {
+    const acquire::FrameWindow all = read_window(dir, 160);
+    bench_track(r, window, {all.gray.begin() + window.size(), all.gray.end()}, &f);
+  }
   std::error_code ec;
   std::filesystem::remove_all(dir, ec);
   return f;
@@ -385,6 +440,11 @@ int run_bench(int argc, char** argv) {
     j["kernel_speedup_vs_opencv"] = tc.speedup;
     j["acquire_s"] = acq.seconds;
     j["acquire_peak_mib"] = acq.peak_mib;
+    if (acq.tracked > 0) {
+      j["track_fps"] = acq.track_fps;
+      j["track_p99_ms"] = acq.track_p99_ms;
+      if (acq.allocs_per_frame >= 0) j["allocs_per_frame"] = acq.allocs_per_frame;
+    }
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("convert_speedup_vs_scalar  %.2f x  (Highway vs scalar reference, 640x480 YUYV/NV12/BGR24)\n", speedup);
@@ -397,6 +457,16 @@ int run_bench(int argc, char** argv) {
     std::printf("acquire_s                  %.2f s  (upper-body, 60 frames 640x480, one thread; %d joints)\n",
                 acq.seconds, acq.joints);
     std::printf("acquire_peak_mib           %.1f MiB (rise of peak RSS during acquisition)\n", acq.peak_mib);
+    if (acq.tracked > 0) {
+      // MediaPipe Pose needs about 24 ms a frame at 640x480 on this kind of machine (the figure).
+      std::printf(
+          "track_fps                  %.0f frames/s (the acquired model, %d frames, one thread; %.1fx "
+          "MediaPipe Pose's ~24 ms)\n",
+          acq.track_fps, acq.tracked, acq.track_fps * 0.024);
+      std::printf("track_p99_ms               %.2f ms\n", acq.track_p99_ms);
+      if (acq.allocs_per_frame >= 0)
+        std::printf("allocs_per_frame           %.2f (operator new calls a tracked frame)\n", acq.allocs_per_frame);
+    }
   }
   return 0;
 }
