@@ -2,8 +2,7 @@
 // The pipeline's state machine (see pipeline.h).
 #include "pipeline/pipeline.h"
 
-#include <opencv2/imgproc.hpp>
-
+#include "core/status.h"
 #include "track/pose_stream.h"
 
 namespace mn::pipeline {
@@ -39,29 +38,37 @@ void Pipeline::emit_pose(track::Pose p) {
   sink_(std::string(line_.data(), static_cast<std::size_t>(n)));
 }
 
-bool Pipeline::push(const cv::Mat& bgr, int frame, std::int64_t t_us, std::string* why) {
-  if (bgr.empty() || bgr.type() != CV_8UC3) {
-    if (why) *why = "frame " + std::to_string(frame) + " is not an 8-bit, 3-channel image";
+bool Pipeline::push(const FrameView& v, int frame, std::int64_t t_us, std::string* why) {
+  if (width_ != 0 && (v.width != width_ || v.height != height_)) {
+    if (why)
+      *why = "frame " + std::to_string(frame) + " is " + std::to_string(v.width) + "x" + std::to_string(v.height) +
+             ", the stream is " + std::to_string(width_) + "x" + std::to_string(height_);
+    return false;
+  }
+  if (v.width <= 0 || v.height <= 0) {
+    if (why) *why = "frame " + std::to_string(frame) + " has no pixels";
+    return false;
+  }
+  gray_.create(v.height, v.width, CV_8UC1);
+  rgb_.create(v.height, v.width, CV_8UC3);
+  const Status s = convert_frame(v, GrayView(gray_.data, gray_.cols, gray_.rows, 1, gray_.step),
+                                 RgbView(rgb_.data, rgb_.cols, rgb_.rows, 3, rgb_.step));
+  if (s != Status::kOk) {
+    if (why) *why = "frame " + std::to_string(frame) + ": " + status_str(s);
     return false;
   }
   if (width_ == 0) {
-    width_ = bgr.cols;
-    height_ = bgr.rows;
+    width_ = v.width;
+    height_ = v.height;
     send(track::hello_message(width_, height_));
     set_state(State::kCalibrating, 0.0, "");
-  }
-  if (bgr.cols != width_ || bgr.rows != height_) {
-    if (why)
-      *why = "frame " + std::to_string(frame) + " is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
-             ", the stream is " + std::to_string(width_) + "x" + std::to_string(height_);
-    return false;
   }
   if (state_ == State::kCalibrating) {
     // A window is consecutive frames: a gap (a dropped frame) starts it again.
     if (!window_.empty() && frame != window_.back().frame + 1) window_.clear();
     Buffered b;
-    cv::cvtColor(bgr, b.gray, cv::COLOR_BGR2GRAY);
-    cv::cvtColor(bgr, b.rgb, cv::COLOR_BGR2RGB);
+    b.gray = gray_.clone();
+    b.rgb = rgb_.clone();
     b.frame = frame;
     b.t_us = t_us;
     window_.push_back(std::move(b));
@@ -71,9 +78,8 @@ bool Pipeline::push(const cv::Mat& bgr, int frame, std::int64_t t_us, std::strin
     if (n >= cfg_.window_frames) acquire_window();
     return true;
   }
-  cv::Mat gray;
-  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-  const track::Pose& p = tracker_->track(gray.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(gray.step), frame, t_us);
+  const track::Pose& p =
+      tracker_->track(gray_.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(gray_.step), frame, t_us);
   const State now = p.state == track::TrackState::kLost ? State::kLost : State::kTracking;
   if (now != state_) set_state(now, -1.0, now == State::kLost ? "lost the user" : "");
   emit_pose(p);

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "acquire/acquire.h"
+#include "core/pixel_format.h"
 #include "model/model.h"
 #include "track/one_euro.h"
 #include "track/tracker.h"
@@ -45,9 +46,11 @@ class Pipeline {
   Pipeline(const PipelineConfig& config, MessageSink sink);
   ~Pipeline();
 
-  /// One frame (CV_8UC3, BGR) with its index and capture time (CLOCK_MONOTONIC, us).
-  /// The first frame fixes the size; a frame of another size is refused (false, *why).
-  bool push(const cv::Mat& bgr, int frame, std::int64_t t_us, std::string* why = nullptr);
+  /// One frame in any of the camera formats (core/pixel_format.h) with its index and
+  /// capture time (CLOCK_MONOTONIC, us), converted by the library's own conversion. The
+  /// first frame fixes the size; a frame of another size, or one that does not convert
+  /// (truncated, bad stride), is refused: false with the reason in *why, state unchanged.
+  bool push(const FrameView& frame_view, int frame, std::int64_t t_us, std::string* why = nullptr);
 
   State state() const { return state_; }
   /// The current model and its link textures (CV_8UC4 RGBA), or nullptr before one exists.
@@ -81,6 +84,7 @@ class Pipeline {
   long seq_ = 0;
   int lost_frames_ = 0;
   std::vector<char> line_;
+  cv::Mat gray_, rgb_;  // the current frame, converted (reused from frame to frame)
 };
 
 }  // namespace mn::pipeline

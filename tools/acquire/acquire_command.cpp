@@ -40,14 +40,7 @@ acquire::FrameWindow read_window(const std::string& input, int max_frames, cv::S
       bgr = scaled;
     }
     cv::Mat gray(bgr.rows, bgr.cols, CV_8UC1), rgb(bgr.rows, bgr.cols, CV_8UC3);
-    FrameView f;
-    f.format = PixelFormat::kBgr24;
-    f.data = bgr.data;
-    f.width = bgr.cols;
-    f.height = bgr.rows;
-    f.stride_bytes = static_cast<std::ptrdiff_t>(bgr.step);
-    f.size_bytes = bgr.step * bgr.rows;
-    const Status s = convert_frame(f, GrayView(gray.data, gray.cols, gray.rows, 1, gray.step),
+    const Status s = convert_frame(bgr_frame_view(bgr), GrayView(gray.data, gray.cols, gray.rows, 1, gray.step),
                                    RgbView(rgb.data, rgb.cols, rgb.rows, 3, rgb.step));
     if (s != Status::kOk)
       throw std::runtime_error(input + ": frame " + std::to_string(src->index()) + ": " + status_str(s));

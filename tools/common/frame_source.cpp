@@ -123,4 +123,22 @@ std::unique_ptr<FrameSource> FrameSource::open(const std::string& path) {
   return std::make_unique<VideoSource>(path);
 }
 
+FrameView bgr_frame_view(const cv::Mat& bgr) {
+  FrameView f;
+  f.format = PixelFormat::kBgr24;
+  f.data = bgr.data;
+  f.width = bgr.cols;
+  f.height = bgr.rows;
+  f.stride_bytes = static_cast<std::ptrdiff_t>(bgr.step);
+  f.size_bytes = bgr.step * bgr.rows;
+  return f;
+}
+
+cv::Mat library_gray(const cv::Mat& bgr) {
+  cv::Mat gray(bgr.rows, bgr.cols, CV_8UC1);
+  const Status s = convert_frame(bgr_frame_view(bgr), GrayView(gray.data, gray.cols, gray.rows, 1, gray.step), {});
+  if (s != Status::kOk) throw std::runtime_error(std::string("frame conversion failed: ") + status_str(s));
+  return gray;
+}
+
 }  // namespace mn::tools

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/pixel_format.h"
+
 namespace mn::tools {
 
 class FrameSource {
@@ -30,6 +32,13 @@ class FrameSource {
   virtual int width() const = 0;
   virtual int height() const = 0;
 };
+
+/// A BGR frame (CV_8UC3, as FrameSource delivers it) as the library's FrameView.
+FrameView bgr_frame_view(const cv::Mat& bgr);
+
+/// The library's own BGR24 -> gray conversion (core/pixel_format), the one acquisition
+/// and the pipeline see, so that every tool feeds the tracker the same gray levels.
+cv::Mat library_gray(const cv::Mat& bgr);
 
 /// The sorted frame files of a directory (*.png, *.jpg, *.jpeg, case-insensitive).
 std::vector<std::string> list_frame_files(const std::string& dir);

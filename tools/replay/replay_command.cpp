@@ -45,7 +45,8 @@ int run_replay(int argc, char** argv) {
   int frames = 0;
   while (src->next(&bgr)) {
     std::string why;
-    if (!p.push(bgr, src->index(), static_cast<std::int64_t>(std::llround(src->index() * 1e6 / fps)), &why))
+    if (!p.push(bgr_frame_view(bgr), src->index(), static_cast<std::int64_t>(std::llround(src->index() * 1e6 / fps)),
+                &why))
       throw std::runtime_error(input + ": " + why);
     ++frames;
     if (!args.flag("quiet")) progress.update(frames);

@@ -65,11 +65,7 @@ std::unique_ptr<track::Tracker> make_tracker(const Model& m, const std::vector<c
 
 namespace {
 
-cv::Mat to_gray(const cv::Mat& bgr) {
-  cv::Mat g;
-  cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
-  return g;
-}
+cv::Mat to_gray(const cv::Mat& bgr) { return library_gray(bgr); }
 
 }  // namespace
 
