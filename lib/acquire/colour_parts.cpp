@@ -29,7 +29,7 @@ int nearest(const Lab& p, const std::vector<Lab>& centres) {
   return best;
 }
 
-// k-means from a farthest-point start (the first sample, then each next centre the
+// k-means from a farthest-point start (the middle sample, then each next centre the
 // sample farthest from those chosen): the same classes on every run, and a small
 // second colour (a hand on a sleeve) gets a centre of its own.
 std::vector<Lab> colour_classes(const std::vector<Lab>& samples, const ColourPartOptions& o) {

@@ -2,7 +2,11 @@
 // The pipeline's state machine (see pipeline.h).
 #include "pipeline/pipeline.h"
 
+#include <algorithm>
+#include <exception>
+
 #include "core/status.h"
+#include "track/from_textures.h"
 #include "track/pose_stream.h"
 
 namespace mn::pipeline {
@@ -20,7 +24,8 @@ const char* state_str(State s) {
 Pipeline::Pipeline(const PipelineConfig& config, MessageSink sink)
     : cfg_(config), sink_(std::move(sink)), smoother_(config.smoothing) {
   smoother_.set_enabled(config.smooth);
-  if (cfg_.window_frames < 3) cfg_.window_frames = 3;
+  // Acquisition needs the reference frame and N_F frames on each side of it.
+  cfg_.window_frames = std::max(cfg_.window_frames, 2 * std::max(1, cfg_.acquire.nf) + 1);
 }
 
 Pipeline::~Pipeline() = default;
@@ -33,9 +38,9 @@ void Pipeline::set_state(State s, double progress, const std::string& reason) {
 void Pipeline::emit_pose(track::Pose p) {
   smoother_.smooth(&p);
   const int n = track::format_pose_message(p, seq_, model_id_, line_.data(), line_.size());
-  if (n < 0) return;  // cannot happen: line_ is sized for the model (pose_message_capacity)
+  if (n < 0) return;  // cannot happen: line_ holds any pose of this model (pose_message_capacity)
   ++seq_;
-  sink_(std::string(line_.data(), static_cast<std::size_t>(n)));
+  sink_(line_.data(), static_cast<std::size_t>(n));
 }
 
 bool Pipeline::push(const FrameView& v, int frame, std::int64_t t_us, std::string* why) {
@@ -78,18 +83,28 @@ bool Pipeline::push(const FrameView& v, int frame, std::int64_t t_us, std::strin
     if (n >= cfg_.window_frames) acquire_window();
     return true;
   }
-  const track::Pose& p =
-      tracker_->track(gray_.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(gray_.step), frame, t_us);
+  if (!tracker_) {  // cannot happen: every way out of ACQUIRING without one goes back to calibrating
+    calibrate_again("no model to track");
+    return true;
+  }
+  emit_tracked(tracker_->track(gray_.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(gray_.step), frame, t_us));
+  return true;
+}
+
+void Pipeline::emit_tracked(const track::Pose& p) {
+  // The state message comes before the first pose in the new state, in frame order.
   const State now = p.state == track::TrackState::kLost ? State::kLost : State::kTracking;
   if (now != state_) set_state(now, -1.0, now == State::kLost ? "lost the user" : "");
   emit_pose(p);
   lost_frames_ = now == State::kLost ? lost_frames_ + 1 : 0;
-  if (lost_frames_ >= cfg_.recalibrate_after_lost) {
-    lost_frames_ = 0;
-    tracker_.reset();
-    set_state(State::kCalibrating, 0.0, "lost the user for too long: calibrating again");
-  }
-  return true;
+  if (lost_frames_ >= cfg_.recalibrate_after_lost) calibrate_again("lost the user for too long: calibrating again");
+}
+
+void Pipeline::calibrate_again(const std::string& reason) {
+  lost_frames_ = 0;
+  tracker_.reset();
+  window_.clear();
+  set_state(State::kCalibrating, 0.0, reason);
 }
 
 void Pipeline::acquire_window() {
@@ -100,25 +115,22 @@ void Pipeline::acquire_window() {
     w.gray.push_back(b.gray);
     w.rgb.push_back(b.rgb);
   }
-  acquire::AcquireResult r = acquire::acquire_model(w, cfg_.acquire);
+  acquire::AcquireResult r;
   std::string why;
-  if (r.ok()) {
-    std::vector<const std::uint8_t*> px;
-    std::vector<std::ptrdiff_t> strides;
-    for (const cv::Mat& t : r.textures) {
-      px.push_back(t.ptr<std::uint8_t>());
-      strides.push_back(static_cast<std::ptrdiff_t>(t.step));
-    }
-    std::vector<track::LinkTemplate> templates;
-    why = track::make_templates(r.model, px, strides, cfg_.tracker.max_template_pixels, &templates);
-    if (why.empty()) tracker_ = track::Tracker::create(r.model, templates, cfg_.tracker, &why);
-  } else {
-    why = r.reason;
+  try {
+    r = acquire::acquire_model(w, cfg_.acquire);
+    if (r.ok())
+      tracker_ = track::tracker_for(r.model, r.textures, cfg_.tracker, &why);
+    else
+      why = r.reason;
+  } catch (const std::exception& e) {
+    // The stages throw only on inputs they cannot take; the stream goes on regardless.
+    tracker_.reset();
+    why = std::string("acquisition failed: ") + e.what();
   }
   if (!tracker_) {
     // Try again with a fresh window: the user hears why.
-    window_.clear();
-    set_state(State::kCalibrating, 0.0, why);
+    calibrate_again(why);
     return;
   }
   model_ = r.model;
@@ -141,9 +153,9 @@ void Pipeline::acquire_window() {
   for (int i = ref - 1; i >= 0; --i) poses[static_cast<std::size_t>(i)] = track_at(i);
   tracker_->reset();
   for (int i = ref; i < static_cast<int>(window_.size()); ++i) poses[static_cast<std::size_t>(i)] = track_at(i);
-  for (const track::Pose& p : poses) emit_pose(p);
   window_.clear();
-  if (tracker_->pose().state == track::TrackState::kLost) set_state(State::kLost, -1.0, "lost the user");
+  for (const track::Pose& p : poses)
+    if (state_ != State::kCalibrating) emit_tracked(p);
 }
 
 }  // namespace mn::pipeline

@@ -11,6 +11,7 @@
 // the capture thread behind the same interface.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -38,8 +39,10 @@ struct PipelineConfig {
   track::TrackerConfig tracker;
 };
 
-/// Receives each message line (with its newline); called on the thread that pushes.
-using MessageSink = std::function<void(const std::string& line)>;
+/// Receives each message line (with its newline; not NUL-terminated) on the thread that
+/// pushes. The bytes are only valid during the call: a pose line is formatted into the
+/// pipeline's own buffer, so that sending one allocates nothing.
+using MessageSink = std::function<void(const char* line, std::size_t length)>;
 
 class Pipeline {
  public:
@@ -53,7 +56,8 @@ class Pipeline {
   bool push(const FrameView& frame_view, int frame, std::int64_t t_us, std::string* why = nullptr);
 
   State state() const { return state_; }
-  /// The current model and its link textures (CV_8UC4 RGBA), or nullptr before one exists.
+  /// The latest model acquired and its link textures (CV_8UC4 RGBA), or nullptr before
+  /// the first. It stays while the pipeline calibrates again, until a new one replaces it.
   const Model* model() const { return have_model_ ? &model_ : nullptr; }
   const std::vector<cv::Mat>& textures() const { return textures_; }
   int model_id() const { return model_id_; }
@@ -65,10 +69,13 @@ class Pipeline {
     int frame;
     std::int64_t t_us;
   };
-  void send(const std::string& line) { sink_(line); }
+  void send(const std::string& line) { sink_(line.data(), line.size()); }
   void set_state(State s, double progress, const std::string& reason);
   void acquire_window();
+  void calibrate_again(const std::string& reason);
   void emit_pose(track::Pose p);
+  /// A tracked frame's pose, with the state message before it when the state changes.
+  void emit_tracked(const track::Pose& p);
 
   PipelineConfig cfg_;
   MessageSink sink_;

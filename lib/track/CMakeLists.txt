@@ -7,6 +7,7 @@ add_library(marionette_track STATIC
   chain.cpp
   tracker.cpp
   pose_stream.cpp
+  from_textures.cpp
 )
-target_link_libraries(marionette_track PUBLIC marionette_core marionette_model marionette_kernels PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(marionette_track PUBLIC marionette_core marionette_model marionette_kernels opencv_core PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
 mn_target_defaults(marionette_track)

@@ -6,7 +6,7 @@
 
 namespace mn::track {
 
-std::string build_chain(const Model& m, const double* far_along_axis, KinematicChain* out) {
+std::string build_chain(const Model& m, KinematicChain* out) {
   *out = KinematicChain{};
   const int n = static_cast<int>(m.links.size());
   if (n == 0) return "the model has no links";
@@ -34,6 +34,7 @@ std::string build_chain(const Model& m, const double* far_along_axis, KinematicC
     const ModelLink& ml = m.links[model_index[k]];
     ChainLink& cl = out->links[k];
     cl.id = ml.id;
+    cl.model_index = model_index[k];
     cl.centroid = ml.centroid;
     cl.joint = ml.centroid;
     out->joint_of[k] = -1;
@@ -49,13 +50,26 @@ std::string build_chain(const Model& m, const double* far_along_axis, KinematicC
       if (out->joint_of[k] < 0) return "link " + std::to_string(ml.id) + " has a parent but no joint to it";
       const Vec2 d = cl.centroid - cl.joint;
       const double len = norm(d);
-      // A centroid on the joint gives no direction; any axis will do, the scale is then moot.
+      // A centroid on the joint gives no direction: +x until the support gives one
+      // (set_axis_from_support).
       cl.axis = len > 1e-6 ? Vec2{d.x / len, d.y / len} : Vec2{1, 0};
     }
-    const double reach = far_along_axis ? far_along_axis[model_index[k]] : 0.0;
-    cl.tip = reach > 0 ? cl.joint + reach * cl.axis : cl.centroid;
+    cl.tip = cl.centroid;
   }
   return {};
+}
+
+void set_axis_from_support(ChainLink* l, const float* x, const float* y, std::size_t n) {
+  double sxx = 0, sxy = 0, syy = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double dx = x[k] - l->joint.x, dy = y[k] - l->joint.y;
+    sxx += dx * dx;
+    sxy += dx * dy;
+    syy += dy * dy;
+  }
+  // The principal direction of [[sxx, sxy], [sxy, syy]].
+  const double angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  if (n > 0 && std::isfinite(angle)) l->axis = {std::cos(angle), std::sin(angle)};
 }
 
 Affine2 local_transform(const ChainLink& l, const double q[4]) {

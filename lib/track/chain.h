@@ -15,6 +15,7 @@
 // all in reference-frame pixels.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "core/geometry.h"
@@ -25,12 +26,13 @@ namespace mn::track {
 
 /// A link's place in the chain, fixed when the model is loaded.
 struct ChainLink {
-  int id = 0;       // the model's link id
-  int parent = -1;  // index into KinematicChain::links, -1 for a root
-  Vec2 centroid;    // reference frame
-  Vec2 joint;       // the incoming joint (a root: its centroid)
-  Vec2 axis{1, 0};  // unit joint -> centroid direction (a root: +x)
-  Vec2 tip;         // the support's far end along the axis (reference frame)
+  int id = 0;           // the model's link id
+  int model_index = 0;  // its position in Model::links
+  int parent = -1;      // index into KinematicChain::links, -1 for a root
+  Vec2 centroid;        // reference frame
+  Vec2 joint;           // the incoming joint (a root: its centroid)
+  Vec2 axis{1, 0};      // unit joint -> centroid direction (a root: +x; see set_axis_from_support)
+  Vec2 tip;             // the support's far end along the axis (reference frame; the tracker sets it)
   bool leaf = true;
 };
 
@@ -46,11 +48,14 @@ struct ChainParams {
   double q[kMaxLinks][4] = {};
 };
 
-/// Builds the chain of `m` (a forest, as validate_model guarantees). `far_along_axis`
-/// holds, per model link (same order as m.links), how far the support reaches from
-/// the incoming joint along the axis (px), for the tip; may be null (tip = centroid).
-/// Empty string on success, else why it cannot be tracked.
-std::string build_chain(const Model& m, const double* far_along_axis, KinematicChain* out);
+/// Builds the chain of `m` (a forest, as validate_model guarantees); every tip starts at
+/// its link's centroid. Empty string on success, else why it cannot be tracked.
+std::string build_chain(const Model& m, KinematicChain* out);
+
+/// For a link whose centroid sits on its joint (no joint-to-centroid direction): the
+/// axis becomes the support's long direction (its second moments about the joint), so
+/// that the stretch parameter still means "along the limb". `x`, `y`: support pixels.
+void set_axis_from_support(ChainLink* l, const float* x, const float* y, std::size_t n);
 
 /// Whether chain link i is a root (4 parameters) or a child (2).
 inline int param_count(const KinematicChain& c, int i) { return c.links[i].parent < 0 ? 4 : 2; }

@@ -2,6 +2,7 @@
 // The pose stream's messages (see pose_stream.h).
 #include "track/pose_stream.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -27,9 +28,10 @@ bool append(char* buf, std::size_t cap, std::size_t* len, const char* fmt, ...) 
   return true;
 }
 
-// JSON has no NaN or infinity: a coordinate that is not finite is sent as 0 (it can only
-// come from a degenerate model; the confidence then says how much to trust it).
-double finite(double v) { return std::isfinite(v) ? v : 0.0; }
+// JSON has no NaN or infinity: a value that is not finite is sent as 0, and one beyond
+// +-1e7 (pixels or radians: only a tracker gone wild gives it) is clamped there, which
+// also bounds every number's printed width so that pose_message_capacity holds.
+double finite(double v) { return std::isfinite(v) ? std::clamp(v, -1e7, 1e7) : 0.0; }
 
 }  // namespace
 
@@ -66,17 +68,19 @@ int format_pose_message(const Pose& p, long seq, int model_id, char* buf, std::s
 }
 
 std::string hello_message(int width, int height) {
-  return nlohmann::json{{"type", "hello"}, {"protocol", kPoseProtocol}, {"width", width}, {"height", height}}.dump() +
+  // Ordered: "type" first, as in DESIGN.md's examples and the pose line.
+  return nlohmann::ordered_json{{"type", "hello"}, {"protocol", kPoseProtocol}, {"width", width}, {"height", height}}
+             .dump() +
          "\n";
 }
 
 std::string model_message(const Model& m, int model_id) {
   nlohmann::json j = nlohmann::json::parse(model_to_json(m));
-  nlohmann::json out{{"type", "model"},
-                     {"model_id", model_id},
-                     {"width", m.width},
-                     {"height", m.height},
-                     {"reference_frame", m.reference_frame}};
+  nlohmann::ordered_json out{{"type", "model"},
+                             {"model_id", model_id},
+                             {"width", m.width},
+                             {"height", m.height},
+                             {"reference_frame", m.reference_frame}};
   for (auto& l : j["links"]) l.erase("texture");
   out["links"] = j["links"];
   out["joints"] = j["joints"];
@@ -84,7 +88,7 @@ std::string model_message(const Model& m, int model_id) {
 }
 
 std::string state_message(const char* state, double progress, const std::string& reason) {
-  nlohmann::json j{{"type", "state"}, {"state", state}};
+  nlohmann::ordered_json j{{"type", "state"}, {"state", state}};
   if (progress >= 0) j["progress"] = progress;
   if (!reason.empty()) j["reason"] = reason;
   return j.dump() + "\n";

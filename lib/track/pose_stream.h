@@ -16,7 +16,8 @@ constexpr int kPoseProtocol = 1;
 
 /// The `pose` message of `p` with its trailing newline into buf[0, cap), NUL-terminated.
 /// Returns its length without the NUL, or -1 when cap is too small (buf then holds no
-/// partial message). 64 bytes per link, joint and tip plus 256 always suffice.
+/// partial message). pose_message_capacity(links) always suffices: every number is
+/// clamped to +-1e7 (and NaN sent as 0), so that every line is valid JSON of bounded size.
 int format_pose_message(const Pose& p, long seq, int model_id, char* buf, std::size_t cap);
 
 /// Enough bytes for any pose of a model with `links` links.

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "kernels/template_cost.h"
+#include "kernels/warp_kernels_scalar.h"
 
 namespace mn::track {
 namespace {
@@ -87,8 +88,9 @@ std::string make_templates(const Model& m, const std::vector<const std::uint8_t*
         if (px[3] == 0) continue;
         t.x.push_back(static_cast<float>(b.x + u));
         t.y.push_back(static_cast<float>(b.y + v));
-        // The gray of the frames (ITU-R BT.601 luma, as cv::COLOR_RGB2GRAY).
-        t.value.push_back(0.299f * px[0] + 0.587f * px[1] + 0.114f * px[2]);
+        // The gray the frames get from the library's own conversion (core/pixel_format.h:
+        // (77 R + 150 G + 29 B + 128) >> 8), so that template and frame agree exactly.
+        t.value.push_back(static_cast<float>((77 * px[0] + 150 * px[1] + 29 * px[2] + 128) >> 8));
         t.weight.push_back(px[3] / 255.0f);
       }
   }
@@ -104,10 +106,21 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
   if (const std::string v = validate_model(m); !v.empty()) return fail("invalid model: " + v);
   if (templates.size() != m.links.size()) return fail("need one template per link");
   if (config.particles < 2) return fail("need at least 2 particles");
+  if (m.width < 2 || m.height < 2) return fail("frames must be at least 2x2 pixels");
+  for (std::size_t i = 0; i < templates.size(); ++i) {
+    const LinkTemplate& tm = templates[i];
+    const std::size_t k = tm.x.size();
+    if (tm.y.size() != k || tm.value.size() != k || tm.weight.size() != k)
+      return fail("link " + std::to_string(m.links[i].id) + "'s template arrays differ in length");
+    double z = 0;
+    for (float w : tm.weight) z += w;
+    // A link with nothing to match would wander, and hold recovery back for ever.
+    if (k == 0 || !(z > 0)) return fail("link " + std::to_string(m.links[i].id) + " has an empty template");
+  }
   std::unique_ptr<Tracker> t(new Tracker());
   t->model_ = m;
   t->cfg_ = config;
-  if (std::string e = build_chain(m, nullptr, &t->chain_); !e.empty()) return fail(e);
+  if (std::string e = build_chain(m, &t->chain_); !e.empty()) return fail(e);
   t->width_ = m.width;
   t->height_ = m.height;
   t->n_ = config.particles;
@@ -116,10 +129,9 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
   for (int c = 0; c < t->chain_.n; ++c) {
     ChainLink& l = t->chain_.links[c];
     if (l.parent < 0) continue;
-    int mi = 0;
-    while (m.links[mi].id != l.id) ++mi;
+    const LinkTemplate& tm = templates[static_cast<std::size_t>(l.model_index)];
+    if (norm(l.centroid - l.joint) < 1e-6) set_axis_from_support(&l, tm.x.data(), tm.y.data(), tm.x.size());
     double reach = 0;
-    const LinkTemplate& tm = templates[mi];
     for (std::size_t k = 0; k < tm.x.size(); ++k)
       reach = std::max(reach, (tm.x[k] - l.joint.x) * l.axis.x + (tm.y[k] - l.joint.y) * l.axis.y);
     if (reach > 0) l.tip = l.joint + reach * l.axis;
@@ -149,9 +161,7 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
   t->particle_cost_ = carve<double>(a, n);
   t->cost_scratch_ = carve<double>(a, n);
   for (int c = 0; c < t->chain_.n; ++c) {
-    int mi = 0;
-    while (m.links[mi].id != t->chain_.links[c].id) ++mi;
-    const LinkTemplate& tm = templates[mi];
+    const LinkTemplate& tm = templates[static_cast<std::size_t>(t->chain_.links[c].model_index)];
     const std::size_t k = tm.x.size();
     float* buf = carve<float>(a, 4 * k);
     if (!buf) return fail("the tracker's arena is too small (a bug)");
@@ -308,16 +318,15 @@ double Tracker::confidence(const Affine2* world, double* worst_link) const {
     const kernels::Support& s = tmpl_[i];
     const Affine2& a = world[i];
     double in = 0, all = 0;
+    const kernels::AffineF f = to_f(a);
+    const kernels::PlaneF plane{frame_, width_, height_, width_};
     for (std::size_t k = 0; k < s.n; ++k) {
       all += s.weight[k];
-      const double x = a.a11 * s.x[k] + a.a12 * s.y[k] + a.tx, y = a.a21 * s.x[k] + a.a22 * s.y[k] + a.ty;
-      if (!(x >= 0 && y >= 0 && x <= width_ - 1 && y <= height_ - 1)) continue;
-      const int x0 = std::min(static_cast<int>(x), width_ - 2), y0 = std::min(static_cast<int>(y), height_ - 2);
-      const double fx = x - x0, fy = y - y0;
-      const float* r0 = frame_ + static_cast<std::ptrdiff_t>(y0) * width_ + x0;
-      const float* r1 = r0 + width_;
-      const double v = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
-      if (std::fabs(v - s.value[k]) <= cfg_.inlier_residual) in += s.weight[k];
+      float v;
+      if (kernels::scalar::sample(plane, kernels::scalar::warp_x(f, s.x[k], s.y[k]),
+                                  kernels::scalar::warp_y(f, s.x[k], s.y[k]), &v) &&
+          std::fabs(v - s.value[k]) <= cfg_.inlier_residual)
+        in += s.weight[k];
     }
     const double share = all > 0 ? in / all : 0.0;
     sum += share;
@@ -378,7 +387,9 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
     // pixels within the inlier band, but not at its usual cost.
     bool costs_back = true;
     for (int i = 0; i < chain_.n; ++i)
-      costs_back = costs_back && est_cost_[i] <= cfg_.recover_cost_ratio * cost_baseline_[i] + cfg_.recover_cost_floor;
+      costs_back =
+          costs_back && (cost_baseline_[i] < 0 ||  // lost before any good frame: nothing to compare with
+                         est_cost_[i] <= cfg_.recover_cost_ratio * cost_baseline_[i] + cfg_.recover_cost_floor);
     good_frames_ = worst_link >= cfg_.recover_confidence && costs_back ? good_frames_ + 1 : 0;
     if (good_frames_ >= 2) {
       lost_ = false;

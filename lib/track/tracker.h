@@ -41,7 +41,7 @@ namespace mn::track {
 
 struct TrackerConfig {
   int particles = 160;
-  int max_template_pixels = 1000;  // per link, an even subsample beyond this
+  int max_template_pixels = 1000;  // per link, about: an even grid subsample beyond this
   // Noise per stage (standard deviations): a root's translation (px), rotation (rad) and
   // log scale; a child's rotation about its joint (rad) and log stretch along its axis.
   double root_shift_px = 2.5;
@@ -70,8 +70,9 @@ struct LinkTemplate {
 };
 
 /// Templates from the model's RGBA link textures (`textures[i]` for m.links[i], CV_8UC4
-/// as RGBA, the link's bbox in size; alpha is the support), subsampled evenly to at most
-/// `max_pixels` each. Empty string on success, else which texture is unusable.
+/// as RGBA, the link's bbox in size; alpha is the support), subsampled on an even grid to
+/// about `max_pixels` each (the grid step is the one that gets closest from below on a full box). Empty string on
+/// success, else which texture is unusable.
 std::string make_templates(const Model& m, const std::vector<const std::uint8_t*>& rgba,
                            const std::vector<std::ptrdiff_t>& strides, int max_pixels, std::vector<LinkTemplate>* out);
 

@@ -22,10 +22,9 @@ TEST(BenchCli, JsonHoldsMeasuredFiguresOnly) {
     const double v = j[key].get<double>();
     EXPECT_TRUE(std::isfinite(v) && v > 0.0) << key << " = " << v;
   }
-  // A count (zero is the goal, and the unit test enforces it): present, finite, not negative.
+  // The tracker's frame loop allocates nothing (issue 4): the bench's own count says so too.
   ASSERT_TRUE(j.contains("allocs_per_frame"));
-  const double allocs = j["allocs_per_frame"].get<double>();
-  EXPECT_TRUE(std::isfinite(allocs) && allocs >= 0.0) << allocs;
+  EXPECT_EQ(j["allocs_per_frame"].get<double>(), 0.0);
   // Keys of later stages stay absent until they are measured.
   for (const auto& [key, value] : j.items())
     EXPECT_TRUE(key == "convert_speedup_vs_scalar" || key == "warp_kernels_speedup_vs_scalar" ||

@@ -18,6 +18,8 @@ mn_add_test(track_test unit
     track/one_euro_test.cpp
     track/chain_test.cpp
     track/tracker_test.cpp
-  LIBS marionette_track)
+    track/pose_stream_test.cpp
+  LIBS marionette_track nlohmann_json::nlohmann_json)
+mn_add_test(pipeline_test unit SOURCES pipeline/pipeline_test.cpp LIBS marionette_pipeline nlohmann_json::nlohmann_json)
 # Its own binary: it replaces the process's allocation functions to count them.
 mn_add_test(track_alloc_test unit SOURCES track/tracker_alloc_test.cpp LIBS marionette_track)

@@ -18,7 +18,7 @@
 //   acquire_peak_mib           how far that raised the process's peak resident memory
 //                              (the 60 input frames it is given are not included)
 //   track_fps                  frames a second tracking that window's acquired model
-//                              through frames 10-159 of the same sequence (640x480,
+//                              from its reference frame through frame 159 of the same sequence (640x480,
 //                              the tracker's default particle count), one thread
 //   track_p99_ms               the 99th percentile of those frames' tracking times
 //   allocs_per_frame           operator new calls per tracked frame (after a 5-frame
@@ -49,7 +49,7 @@
 #include "kernels/template_cost.h"
 #include "kernels/warp_kernels.h"
 #include "synth/synth_command.h"
-#include "track/tracker.h"
+#include "track/from_textures.h"
 
 namespace mn::tools {
 namespace {
@@ -132,16 +132,8 @@ struct AcquireFigures {
 // each frame; the figures go into *f.
 void bench_track(const acquire::AcquireResult& r, const acquire::FrameWindow& window, const std::vector<cv::Mat>& rest,
                  AcquireFigures* f) {
-  std::vector<const std::uint8_t*> px;
-  std::vector<std::ptrdiff_t> strides;
-  for (const cv::Mat& t : r.textures) {
-    px.push_back(t.ptr<std::uint8_t>());
-    strides.push_back(static_cast<std::ptrdiff_t>(t.step));
-  }
-  const track::TrackerConfig cfg;
-  std::vector<track::LinkTemplate> templates;
-  std::string why = track::make_templates(r.model, px, strides, cfg.max_template_pixels, &templates);
-  auto tracker = why.empty() ? track::Tracker::create(r.model, templates, cfg, &why) : nullptr;
+  std::string why;
+  auto tracker = track::tracker_for(r.model, r.textures, track::TrackerConfig{}, &why);
   if (!tracker) throw std::runtime_error("bench: cannot track the acquired model: " + why);
   std::vector<const cv::Mat*> frames;
   for (int i = r.model.reference_frame - window.first_index; i < window.size(); ++i) frames.push_back(&window.gray[i]);

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Counting operator new (see alloc_counter.h). The tracker's unit test
-// (tests/unit/track/tracker_alloc_test) also counts malloc itself; this is the bench's
-// figure for the whole frame path as the CLI runs it.
+// Counting operator new (see alloc_counter.h): the bench's figure for Tracker::track()
+// on a real acquired model. The tracker's unit test (tests/unit/track/tracker_alloc_test)
+// counts malloc and calloc too.
 #include "common/alloc_counter.h"
 
 #include <atomic>

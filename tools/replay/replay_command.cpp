@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "acquire/acquire_command.h"
 #include "common/args.h"
@@ -33,12 +34,14 @@ int run_replay(int argc, char** argv) {
   if (!out) throw std::runtime_error(out_path + ": cannot write the messages");
   long lines = 0;
   std::string last_reason;
-  pipeline::Pipeline p(cfg, [&](const std::string& line) {
-    out << line;
+  pipeline::Pipeline p(cfg, [&](const char* data, std::size_t length) {
+    out.write(data, static_cast<std::streamsize>(length));
     ++lines;
     // A calibration that failed says why; the user of the CLI should see it too.
-    if (line.find("\"state\":\"calibrating\"") != std::string::npos && line.find("\"reason\"") != std::string::npos)
-      last_reason = line;
+    const std::string_view line(data, length);
+    if (line.find("\"state\":\"calibrating\"") != std::string_view::npos &&
+        line.find("\"reason\"") != std::string_view::npos)
+      last_reason = std::string(line);
   });
   Progress progress("replay", src->count() > 0 ? src->count() : 0);
   cv::Mat bgr;

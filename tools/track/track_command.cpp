@@ -19,6 +19,7 @@
 #include "common/frame_source.h"
 #include "common/progress.h"
 #include "model/model_io.h"
+#include "track/from_textures.h"
 #include "track/one_euro.h"
 #include "track/pose_stream.h"
 
@@ -48,17 +49,8 @@ std::vector<cv::Mat> load_link_textures(const std::string& model_path, const Mod
 
 std::unique_ptr<track::Tracker> make_tracker(const Model& m, const std::vector<cv::Mat>& textures,
                                              const track::TrackerConfig& config) {
-  std::vector<const std::uint8_t*> px;
-  std::vector<std::ptrdiff_t> strides;
-  for (const cv::Mat& t : textures) {
-    px.push_back(t.ptr<std::uint8_t>());
-    strides.push_back(static_cast<std::ptrdiff_t>(t.step));
-  }
-  std::vector<track::LinkTemplate> templates;
-  if (std::string e = track::make_templates(m, px, strides, config.max_template_pixels, &templates); !e.empty())
-    throw std::runtime_error(e);
   std::string why;
-  auto tracker = track::Tracker::create(m, templates, config, &why);
+  auto tracker = track::tracker_for(m, textures, config, &why);
   if (!tracker) throw std::runtime_error("cannot track this model: " + why);
   return tracker;
 }

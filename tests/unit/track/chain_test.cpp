@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 namespace mn::track {
 namespace {
@@ -26,7 +27,7 @@ TEST(Chain, OrdersParentsFirstWhateverTheModelOrder) {
   Model m = ArmModel();
   std::swap(m.links[0], m.links[2]);  // forearm first in the file
   KinematicChain c;
-  ASSERT_EQ(build_chain(m, nullptr, &c), "");
+  ASSERT_EQ(build_chain(m, &c), "");
   ASSERT_EQ(c.n, 3);
   EXPECT_EQ(c.links[0].id, 0);
   EXPECT_EQ(c.links[1].id, 1);
@@ -39,7 +40,7 @@ TEST(Chain, OrdersParentsFirstWhateverTheModelOrder) {
 
 TEST(Chain, ReferencePoseIsTheIdentity) {
   KinematicChain c;
-  ASSERT_EQ(build_chain(ArmModel(), nullptr, &c), "");
+  ASSERT_EQ(build_chain(ArmModel(), &c), "");
   Affine2 w[kMaxLinks];
   chain_transforms(c, ChainParams{}, w);
   for (int i = 0; i < c.n; ++i) {
@@ -51,7 +52,7 @@ TEST(Chain, ReferencePoseIsTheIdentity) {
 
 TEST(Chain, ChildRotatesAboutItsJointAndCarriesItsChildren) {
   KinematicChain c;
-  ASSERT_EQ(build_chain(ArmModel(), nullptr, &c), "");
+  ASSERT_EQ(build_chain(ArmModel(), &c), "");
   ChainParams p;
   p.q[1][0] = M_PI / 2;  // the upper arm turns 90 degrees (+x towards +y) about (100, 100)
   Affine2 w[kMaxLinks];
@@ -71,7 +72,7 @@ TEST(Chain, ChildRotatesAboutItsJointAndCarriesItsChildren) {
 
 TEST(Chain, ChildScalesAlongItsAxisOnly) {
   KinematicChain c;
-  ASSERT_EQ(build_chain(ArmModel(), nullptr, &c), "");
+  ASSERT_EQ(build_chain(ArmModel(), &c), "");
   ChainParams p;
   p.q[2][1] = std::log(1.5);  // the forearm stretches 1.5x from the elbow along +y
   Affine2 w[kMaxLinks];
@@ -86,7 +87,7 @@ TEST(Chain, ChildScalesAlongItsAxisOnly) {
 
 TEST(Chain, RootIsASimilarityAboutItsCentroid) {
   KinematicChain c;
-  ASSERT_EQ(build_chain(ArmModel(), nullptr, &c), "");
+  ASSERT_EQ(build_chain(ArmModel(), &c), "");
   ChainParams p;
   p.q[0][0] = 5;
   p.q[0][1] = -3;
@@ -105,8 +106,8 @@ TEST(Chain, RootIsASimilarityAboutItsCentroid) {
 TEST(Chain, PoseReportsJointsTipsAndAngles) {
   Model m = ArmModel();
   KinematicChain c;
-  const double reach[3] = {0, 60, 55};
-  ASSERT_EQ(build_chain(m, reach, &c), "");
+  ASSERT_EQ(build_chain(m, &c), "");
+  c.links[2].tip = c.links[2].joint + 55.0 * c.links[2].axis;  // what the tracker sets from the support
   ChainParams p;
   p.q[2][0] = -M_PI / 2;  // the forearm turns to point +x
   Affine2 w[kMaxLinks];
@@ -126,14 +127,49 @@ TEST(Chain, PoseReportsJointsTipsAndAngles) {
   EXPECT_NEAR(pose.links[2].scale, 1.0, 1e-12);
 }
 
+TEST(Chain, ALinkCentredOnItsJointTakesItsSupportsLongDirection) {
+  ChainLink l;
+  l.joint = {100, 100};
+  l.centroid = {100, 100};
+  // A support stretched along the diagonal through the joint.
+  std::vector<float> x, y;
+  for (int k = -20; k <= 20; ++k)
+    for (int w = -2; w <= 2; ++w) {
+      x.push_back(100.0f + k + w);
+      y.push_back(100.0f + k - w);
+    }
+  set_axis_from_support(&l, x.data(), y.data(), x.size());
+  EXPECT_NEAR(std::fabs(l.axis.x), std::sqrt(0.5), 1e-9);
+  EXPECT_NEAR(l.axis.x * l.axis.y, 0.5, 1e-9);  // along (1, 1), either sign
+}
+
+TEST(Chain, AForestGivesEachRootItsOwnSimilarity) {
+  Model m = ArmModel();
+  m.links.push_back({3, -1, {300, 300, 20, 20}, {310, 310}, 400, "link3.png"});  // a second root
+  KinematicChain c;
+  ASSERT_EQ(build_chain(m, &c), "");
+  ASSERT_EQ(c.n, 4);
+  int roots = 0;
+  for (int i = 0; i < c.n; ++i) roots += c.links[i].parent < 0;
+  EXPECT_EQ(roots, 2);
+  ChainParams p;
+  int second = 0;
+  while (c.links[second].id != 3) ++second;
+  p.q[second][0] = 7;  // only the second root moves
+  Affine2 w[kMaxLinks];
+  chain_transforms(c, p, w);
+  EXPECT_NEAR(w[second].apply({310, 310}).x, 317, 1e-9);
+  EXPECT_NEAR(w[0].apply({310, 310}).x, 310, 1e-9);
+}
+
 TEST(Chain, RefusesWhatItCannotTrack) {
   Model m = ArmModel();
   m.joints.pop_back();  // the forearm hangs from the upper arm with no joint
   KinematicChain c;
-  EXPECT_NE(build_chain(m, nullptr, &c).find("no joint"), std::string::npos);
+  EXPECT_NE(build_chain(m, &c).find("no joint"), std::string::npos);
   Model big = ArmModel();
   for (int i = 3; i < kMaxLinks + 2; ++i) big.links.push_back({i, -1, {0, 0, 4, 4}, {2, 2}, 16, ""});
-  EXPECT_NE(build_chain(big, nullptr, &c).find("at most"), std::string::npos);
+  EXPECT_NE(build_chain(big, &c).find("at most"), std::string::npos);
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ struct ArmScene {
                    {1, 0, {150, 60, 21, 60}, {160, 90}, 1260, "link1.png"},
                    {2, 1, {150, 120, 21, 61}, {160, 150}, 1281, "link2.png"}};
     model.joints = {{0, 1, {160, 60}, 0.9, 0.1}, {1, 2, {160, 120}, 0.9, 0.1}};
-    build_chain(model, nullptr, &chain);
+    build_chain(model, &chain);
     // Templates straight from the reference rendering: what acquisition would give.
     const std::vector<std::uint8_t> ref = render(ChainParams{});
     templates.resize(3);

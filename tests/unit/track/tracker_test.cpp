@@ -76,11 +76,47 @@ TEST(Tracker, ReportsLostOnBlankFramesAndRecovers) {
   EXPECT_LE(back_at, 25 + 30) << "recovered too late (the issue allows 30 frames)";
 }
 
+TEST(Templates, ComeFromTheTexturesSupportInTheFramesGray) {
+  Model m;
+  m.width = 100;
+  m.height = 80;
+  m.links = {{0, -1, {10, 20, 30, 20}, {25, 30}, 300, "link0.png"}};
+  // A 30x20 RGBA texture: the left half opaque in one colour, the right half transparent.
+  std::vector<std::uint8_t> rgba(30 * 20 * 4, 0);
+  for (int v = 0; v < 20; ++v)
+    for (int u = 0; u < 15; ++u) {
+      std::uint8_t* px = &rgba[(v * 30 + u) * 4];
+      px[0] = 200, px[1] = 100, px[2] = 50, px[3] = 255;
+    }
+  std::vector<LinkTemplate> t;
+  ASSERT_EQ(make_templates(m, {rgba.data()}, {30 * 4}, 10000, &t), "");
+  ASSERT_EQ(t.size(), 1u);
+  ASSERT_EQ(t[0].x.size(), 15u * 20u) << "every opaque pixel, none of the transparent ones";
+  for (std::size_t k = 0; k < t[0].x.size(); ++k) {
+    EXPECT_LT(t[0].x[k], 10 + 15) << "a transparent pixel was taken";
+    EXPECT_GE(t[0].y[k], 20);  // in reference-frame coordinates: the box's origin added
+    EXPECT_EQ(t[0].value[k], (77 * 200 + 150 * 100 + 29 * 50 + 128) >> 8) << "the library's gray";
+    EXPECT_EQ(t[0].weight[k], 1.0f);
+  }
+  // Subsampled on a grid when there are more pixels than asked for.
+  ASSERT_EQ(make_templates(m, {rgba.data()}, {30 * 4}, 80, &t), "");
+  EXPECT_LE(t[0].x.size(), 80u);
+  EXPECT_GE(t[0].x.size(), 40u);
+  // One texture per link, and an all-transparent one is refused.
+  EXPECT_NE(make_templates(m, {}, {}, 100, &t), "");
+  std::vector<std::uint8_t> clear(30 * 20 * 4, 0);
+  EXPECT_NE(make_templates(m, {clear.data()}, {30 * 4}, 100, &t).find("transparent"), std::string::npos);
+}
+
 TEST(Tracker, RefusesAModelWithoutTemplates) {
   ArmScene s;
   std::string why;
   EXPECT_FALSE(Tracker::create(s.model, {}, {}, &why));
   EXPECT_NE(why.find("template"), std::string::npos) << why;
+  std::vector<LinkTemplate> empty = s.templates;
+  empty[1] = {};
+  EXPECT_FALSE(Tracker::create(s.model, empty, {}, &why));
+  EXPECT_NE(why.find("empty template"), std::string::npos) << why;
   Model bad = s.model;
   bad.links[2].parent = 7;  // no such link
   EXPECT_FALSE(Tracker::create(bad, s.templates, {}, &why));

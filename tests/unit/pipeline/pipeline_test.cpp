@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: Apache-2.0
+// The pipeline's state machine on windows that cannot give a model, and on frames it
+// must refuse: it says why, keeps calibrating, and never stops taking frames.
+#include "pipeline/pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace mn::pipeline {
+namespace {
+
+using json = nlohmann::json;
+
+struct Recorder {
+  std::vector<json> lines;
+  MessageSink sink() {
+    return [this](const char* data, std::size_t n) {
+      ASSERT_GT(n, 0u);
+      ASSERT_EQ(data[n - 1], '\n');
+      lines.push_back(json::parse(std::string(data, n)));
+    };
+  }
+};
+
+FrameView Grey(const std::vector<std::uint8_t>& px, int w, int h) {
+  FrameView v;
+  v.format = PixelFormat::kGrey;
+  v.data = px.data();
+  v.width = w;
+  v.height = h;
+  v.stride_bytes = w;
+  v.size_bytes = px.size();
+  return v;
+}
+
+TEST(Pipeline, AWindowWithoutMotionSaysWhyAndCalibratesAgain) {
+  Recorder rec;
+  PipelineConfig cfg;
+  cfg.window_frames = 12;
+  Pipeline p(cfg, rec.sink());
+  const std::vector<std::uint8_t> still(64 * 48, 90);  // the same flat frame, again and again
+  for (int f = 0; f < 30; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f * 33333));
+  ASSERT_FALSE(rec.lines.empty());
+  EXPECT_EQ(rec.lines[0]["type"], "hello");
+  EXPECT_EQ(rec.lines[0]["width"], 64);
+  int acquiring = 0, reasons = 0;
+  for (const json& l : rec.lines) {
+    EXPECT_NE(l["type"], "pose") << "no model, so no pose";
+    if (l["type"] == "state" && l["state"] == "acquiring") ++acquiring;
+    if (l["type"] == "state" && l["state"] == "calibrating" && l.contains("reason")) {
+      ++reasons;
+      EXPECT_FALSE(l["reason"].get<std::string>().empty());
+    }
+  }
+  EXPECT_EQ(acquiring, 2) << "30 frames are two full windows of 12";
+  EXPECT_EQ(reasons, 2) << "each failed window says why";
+  EXPECT_EQ(p.state(), State::kCalibrating);
+  EXPECT_EQ(p.model(), nullptr);
+}
+
+TEST(Pipeline, RefusesFramesItCannotTakeAndGoesOn) {
+  Recorder rec;
+  PipelineConfig cfg;
+  cfg.window_frames = 12;
+  Pipeline p(cfg, rec.sink());
+  const std::vector<std::uint8_t> frame(64 * 48, 90), small(32 * 24, 90);
+  ASSERT_TRUE(p.push(Grey(frame, 64, 48), 0, 0));
+  std::string why;
+  EXPECT_FALSE(p.push(Grey(small, 32, 24), 1, 1, &why));
+  EXPECT_NE(why.find("32x24"), std::string::npos) << why;
+  FrameView truncated = Grey(frame, 64, 48);
+  truncated.size_bytes = 64 * 10;  // a short read from the camera
+  EXPECT_FALSE(p.push(truncated, 1, 1, &why));
+  EXPECT_FALSE(why.empty());
+  EXPECT_TRUE(p.push(Grey(frame, 64, 48), 1, 1)) << "a good frame after bad ones is taken";
+  EXPECT_EQ(p.state(), State::kCalibrating);
+}
+
+TEST(Pipeline, TheWindowIsNeverShorterThanAcquisitionNeeds) {
+  Recorder rec;
+  PipelineConfig cfg;
+  cfg.window_frames = 3;  // acquisition needs 2 N_F + 1 = 9
+  Pipeline p(cfg, rec.sink());
+  const std::vector<std::uint8_t> frame(64 * 48, 90);
+  for (int f = 0; f < 8; ++f) p.push(Grey(frame, 64, 48), f, f);
+  for (const json& l : rec.lines) EXPECT_NE(l["state"], "acquiring") << "acquired from fewer than 9 frames";
+  p.push(Grey(frame, 64, 48), 8, 8);
+  EXPECT_EQ(rec.lines[rec.lines.size() - 2]["state"], "acquiring");
+}
+
+}  // namespace
+}  // namespace mn::pipeline
