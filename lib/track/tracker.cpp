@@ -410,6 +410,9 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
       estimate_ = previous_ = last_good_;
     }
   }
+  // While LOST the pose says where the user was last seen, not where the search is: a
+  // gesture client that ignores the state still gets no wild jumps.
+  if (lost_) chain_transforms(chain_, last_good_, world);
   chain_pose(chain_, model_, world, &pose_);
   pose_.frame = frame;
   pose_.t_us = t_us;
