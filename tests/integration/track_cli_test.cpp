@@ -198,6 +198,20 @@ TEST(Track, BadInputGivesAClearError) {
   EXPECT_EQ(size.exit_code, 1);
   EXPECT_NE(size.err.find("320x240"), std::string::npos) << size.err;
 
+  // Reframed input: a crop that keeps the model's framing works, one that leaves the
+  // frame or a size that differs from the model's is refused, naming what is wrong.
+  const RunResult cropped = run_marionette({"track", d / "seq", "--model", d / "seq/model_gt.json", "--out",
+                                            d / "p.jsonl", "--crop", "0,0,640,480", "--quiet"});
+  EXPECT_EQ(cropped.exit_code, 0) << cropped.err;
+  const RunResult outside = run_marionette({"track", d / "seq", "--model", d / "seq/model_gt.json", "--out",
+                                            d / "p.jsonl", "--crop", "600,0,640,480", "--size", "640x480"});
+  EXPECT_EQ(outside.exit_code, 2) << outside.err;
+  EXPECT_NE(outside.err.find("--crop"), std::string::npos) << outside.err;
+  const RunResult resized = run_marionette(
+      {"track", d / "seq", "--model", d / "seq/model_gt.json", "--out", d / "p.jsonl", "--size", "320x240"});
+  EXPECT_EQ(resized.exit_code, 1);
+  EXPECT_NE(resized.err.find("320x240"), std::string::npos) << resized.err;
+
   const RunResult particles = run_marionette(
       {"track", d / "seq", "--model", d / "seq/model_gt.json", "--out", d / "p.jsonl", "--particles", "1"});
   EXPECT_EQ(particles.exit_code, 2) << particles.err;

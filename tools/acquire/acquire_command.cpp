@@ -21,24 +21,12 @@
 namespace mn::tools {
 namespace fs = std::filesystem;
 
-acquire::FrameWindow read_window(const std::string& input, int max_frames, cv::Size size, cv::Rect crop) {
+acquire::FrameWindow read_window(const std::string& input, int max_frames, const Reframe& reframe) {
   auto src = FrameSource::open(input);
   acquire::FrameWindow w;
   cv::Mat bgr;
   while (w.size() < max_frames && src->next(&bgr)) {
-    if (crop.area() > 0) {
-      if ((crop & cv::Rect(0, 0, bgr.cols, bgr.rows)) != crop)
-        throw UsageError("--crop " + std::to_string(crop.width) + "x" + std::to_string(crop.height) + " at (" +
-                         std::to_string(crop.x) + ", " + std::to_string(crop.y) + ") leaves the " +
-                         std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + " frame");
-      bgr = bgr(crop).clone();
-    }
-    // A recording made at another size is scaled to the one the camera would deliver.
-    if (size.width > 0 && bgr.size() != size) {
-      cv::Mat scaled;
-      cv::resize(bgr, scaled, size, 0, 0, cv::INTER_AREA);
-      bgr = scaled;
-    }
+    bgr = reframe.apply(bgr);
     cv::Mat gray(bgr.rows, bgr.cols, CV_8UC1), rgb(bgr.rows, bgr.cols, CV_8UC3);
     const Status s = convert_frame(bgr_frame_view(bgr), GrayView(gray.data, gray.cols, gray.rows, 1, gray.step),
                                    RgbView(rgb.data, rgb.cols, rgb.rows, 3, rgb.step));
@@ -103,17 +91,7 @@ int run_acquire(int argc, char** argv) {
     o.layers = static_cast<int>(args.integer("layers", 0, 2, 16));
   }
   const int max_frames = static_cast<int>(args.integer("frames", 60, 3, 100000));
-  cv::Size size;
-  if (const auto v = args.value("size")) parse_size(*v, "size", &size.width, &size.height);
-  cv::Rect crop;
-  if (const auto v = args.value("crop")) {
-    char rest = 0;
-    if (std::sscanf(v->c_str(), "%d,%d,%d,%d%c", &crop.x, &crop.y, &crop.width, &crop.height, &rest) != 4 ||
-        crop.x < 0 || crop.y < 0 || crop.width < 16 || crop.height < 16)
-      throw UsageError("--crop wants X,Y,WIDTH,HEIGHT (a rectangle of at least 16x16 inside the frame), got '" + *v +
-                       "'");
-  }
-  const auto window = read_window(input, max_frames, size, crop);
+  const auto window = read_window(input, max_frames, Reframe::from_options(args));
   if (args.has("no-split")) o.split.max_splits = 0;
   if (args.has("no-refine")) o.refine.rounds = 0;
   if (args.flag("verbose")) o.trace = [](const char* line) { std::fprintf(stderr, "acquire: %s\n", line); };

@@ -8,6 +8,7 @@
 
 #include "acquire/acquire.h"
 #include "acquire/window.h"
+#include "common/frame_source.h"
 #include "model/model.h"
 
 namespace mn::tools {
@@ -16,11 +17,11 @@ namespace mn::tools {
 int run_acquire(int argc, char** argv);
 
 /// Reads up to `max_frames` frames of INPUT (a frames directory or a video) into a
-/// window, converting each through the library's own pixel-format path (BGR24 ->
-/// gray + RGB), each first cut to `crop` and then scaled to `size` when those are given
-/// (a recording made at another size or framing than the kiosk camera's). Throws
-/// std::runtime_error naming the file at fault, UsageError for a crop outside the frame.
-acquire::FrameWindow read_window(const std::string& input, int max_frames, cv::Size size = {}, cv::Rect crop = {});
+/// window, each reframed (cut, then scaled: a recording made at another size or
+/// framing than the kiosk camera's) and converted through the library's own
+/// pixel-format path (BGR24 -> gray + RGB). Throws std::runtime_error naming the file
+/// at fault, UsageError for a crop outside the frame.
+acquire::FrameWindow read_window(const std::string& input, int max_frames, const Reframe& reframe = {});
 
 /// The reference frame (RGB) with the layers tinted, link boxes and joints drawn (BGR, for imwrite).
 cv::Mat draw_overlay(const cv::Mat& ref_rgb, const acquire::AcquireResult& result);

@@ -2,6 +2,10 @@
 // Frames from a directory or a video file (see frame_source.h).
 #include "common/frame_source.h"
 
+#include <cstdio>
+
+#include "common/args.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -139,6 +143,37 @@ cv::Mat library_gray(const cv::Mat& bgr) {
   const Status s = convert_frame(bgr_frame_view(bgr), GrayView(gray.data, gray.cols, gray.rows, 1, gray.step), {});
   if (s != Status::kOk) throw std::runtime_error(std::string("frame conversion failed: ") + status_str(s));
   return gray;
+}
+
+Reframe Reframe::from_options(const Args& args) {
+  Reframe r;
+  if (const auto v = args.value("size")) parse_size(*v, "size", &r.size.width, &r.size.height);
+  if (const auto v = args.value("crop")) {
+    char rest = 0;
+    if (std::sscanf(v->c_str(), "%d,%d,%d,%d%c", &r.crop.x, &r.crop.y, &r.crop.width, &r.crop.height, &rest) != 4 ||
+        r.crop.x < 0 || r.crop.y < 0 || r.crop.width < 16 || r.crop.height < 16)
+      throw UsageError("--crop wants X,Y,WIDTH,HEIGHT (a rectangle of at least 16x16 inside the frame), got '" + *v +
+                       "'");
+  }
+  return r;
+}
+
+cv::Mat Reframe::apply(const cv::Mat& bgr) const {
+  cv::Mat out = bgr;
+  if (crop.area() > 0) {
+    if ((crop & cv::Rect(0, 0, out.cols, out.rows)) != crop)
+      throw UsageError("--crop " + std::to_string(crop.width) + "x" + std::to_string(crop.height) + " at (" +
+                       std::to_string(crop.x) + ", " + std::to_string(crop.y) + ") leaves the " +
+                       std::to_string(out.cols) + "x" + std::to_string(out.rows) + " frame");
+    out = out(crop).clone();
+  }
+  // A recording made at another size is scaled to the one the camera would deliver.
+  if (size.width > 0 && out.size() != size) {
+    cv::Mat scaled;
+    cv::resize(out, scaled, size, 0, 0, cv::INTER_AREA);
+    out = scaled;
+  }
+  return out;
 }
 
 }  // namespace mn::tools

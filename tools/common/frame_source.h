@@ -33,6 +33,19 @@ class FrameSource {
   virtual int height() const = 0;
 };
 
+/// How recorded frames are fitted to the camera's framing before use: cut to `crop`
+/// (when it has an area), then scaled to `size` (when given). For recordings framed
+/// unlike the kiosk camera (a 1920x1080 clip of a person far away, say).
+struct Reframe {
+  cv::Rect crop;
+  cv::Size size;
+  /// From the --crop X,Y,W,H and --size WxH options (either may be absent); throws
+  /// UsageError naming the option on a malformed value.
+  static Reframe from_options(const class Args& args);
+  /// `bgr` cut and scaled; throws UsageError when the crop leaves the frame.
+  cv::Mat apply(const cv::Mat& bgr) const;
+};
+
 /// A BGR frame (CV_8UC3, as FrameSource delivers it) as the library's FrameView.
 FrameView bgr_frame_view(const cv::Mat& bgr);
 

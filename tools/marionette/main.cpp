@@ -35,16 +35,19 @@ const Command kCommands[] = {
      "[--overlay-out PNG] "
      "[--no-split] [--no-refine] [--verbose] [--quiet]",
      mn::tools::run_acquire},
-    {"track", "track INPUT --model MODEL.json --out POSES.jsonl [--particles N] [--smooth] [--fps F] [--quiet]",
+    {"track",
+     "track INPUT --model MODEL.json --out POSES.jsonl [--particles N] [--smooth] [--fps F] [--crop X,Y,W,H] "
+     "[--size WxH] [--quiet]",
      mn::tools::run_track},
     {"replay",
      "replay INPUT --out POSES.jsonl [--model-out MODEL.json] [--window N] [--particles N] [--smooth] [--fps F] "
-     "[--quiet]",
+     "[--crop X,Y,W,H] [--size WxH] [--quiet]",
      mn::tools::run_replay},
     {"bench", "bench [--json]   speed and memory measured in this run, one core", mn::tools::run_bench},
     {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
     {"overlay",
-     "overlay INPUT --poses POSES.jsonl --out OUT [--model MODEL.json] [--fps F] [--quiet]   "
+     "overlay INPUT --poses POSES.jsonl --out OUT [--model MODEL.json] [--fps F] [--crop X,Y,W,H] [--size WxH] "
+     "[--quiet]   "
      "OUT: a video (.avi, .mp4, .mkv) or a directory of PNGs",
      mn::tools::run_overlay},
 };

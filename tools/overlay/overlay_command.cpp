@@ -194,7 +194,7 @@ void draw_pose(const PoseRecord& pose, const Model* model, cv::Mat* bgr) {
 void draw_no_pose(cv::Mat* bgr) { caption(bgr, "no pose"); }
 
 int run_overlay(int argc, char** argv) {
-  const Args args(argc, argv, {"poses", "out", "model", "fps"}, {"quiet"});
+  const Args args(argc, argv, {"poses", "out", "model", "fps", "crop", "size"}, {"quiet"});
   args.expect_positional(1, "INPUT (a frames directory or a video file)");
   const std::string input = args.positional()[0];
   const std::string poses_path = args.required("poses");
@@ -215,14 +215,20 @@ int run_overlay(int argc, char** argv) {
     last_pose_frame = std::max(last_pose_frame, p.frame);
   }
 
+  // The frames as they were tracked: reframed as for track and acquire.
+  const Reframe reframe = Reframe::from_options(args);
   auto source = FrameSource::open(input);
-  const FrameSink sink = open_output(out, cv::Size(source->width(), source->height()), fps);
+  const cv::Size framed = reframe.size.width > 0    ? reframe.size
+                          : reframe.crop.area() > 0 ? reframe.crop.size()
+                                                    : cv::Size(source->width(), source->height());
+  const FrameSink sink = open_output(out, framed, fps);
   // A video's length is not known up front: the last posed frame stands in for it.
   const long total = source->count() > 0 ? source->count() : std::max(1, last_pose_frame + 1);
   Progress progress("overlay", total);
   int frames = 0, drawn = 0;
   cv::Mat bgr;
   while (source->next(&bgr)) {
+    bgr = reframe.apply(bgr);
     const auto it = pose_of_frame.find(source->index());
     if (it != pose_of_frame.end()) {
       draw_pose(*it->second, model_path ? &model : nullptr, &bgr);

@@ -19,7 +19,7 @@
 namespace mn::tools {
 
 int run_replay(int argc, char** argv) {
-  const Args args(argc, argv, {"out", "model-out", "window", "fps", "particles"}, {"quiet", "smooth"});
+  const Args args(argc, argv, {"out", "model-out", "window", "fps", "particles", "crop", "size"}, {"quiet", "smooth"});
   args.expect_positional(1, "INPUT (a frames directory or a video file)");
   const std::string input = args.positional()[0];
   const std::string out_path = args.required("out");
@@ -29,6 +29,7 @@ int run_replay(int argc, char** argv) {
   cfg.smooth = args.flag("smooth");
   const double fps = args.real("fps", 30.0, 1.0, 1000.0);
 
+  const Reframe reframe = Reframe::from_options(args);
   auto src = FrameSource::open(input);
   std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
   if (!out) throw std::runtime_error(out_path + ": cannot write the messages");
@@ -47,6 +48,7 @@ int run_replay(int argc, char** argv) {
   cv::Mat bgr;
   int frames = 0;
   while (src->next(&bgr)) {
+    bgr = reframe.apply(bgr);
     std::string why;
     if (!p.push(bgr_frame_view(bgr), src->index(), static_cast<std::int64_t>(std::llround(src->index() * 1e6 / fps)),
                 &why))

@@ -62,7 +62,7 @@ cv::Mat to_gray(const cv::Mat& bgr) { return library_gray(bgr); }
 }  // namespace
 
 int run_track(int argc, char** argv) {
-  const Args args(argc, argv, {"model", "out", "particles", "fps"}, {"quiet", "smooth"});
+  const Args args(argc, argv, {"model", "out", "particles", "fps", "crop", "size"}, {"quiet", "smooth"});
   args.expect_positional(1, "INPUT (a frames directory or a video file)");
   const std::string input = args.positional()[0];
   const std::string model_path = args.required("model");
@@ -75,11 +75,19 @@ int run_track(int argc, char** argv) {
   std::string error;
   if (load_model(model_path, &m, &error) != Status::kOk) throw std::runtime_error(error);
   const std::vector<cv::Mat> textures = load_link_textures(model_path, m);
+  const Reframe reframe = Reframe::from_options(args);
   auto src = FrameSource::open(input);
-  if (src->width() != m.width || src->height() != m.height)
-    throw std::runtime_error(input + ": frames are " + std::to_string(src->width()) + "x" +
-                             std::to_string(src->height()) + " but the model is " + std::to_string(m.width) + "x" +
-                             std::to_string(m.height));
+  // The frames as the model saw them: reframed as for acquisition.
+  const int fw = reframe.size.width > 0    ? reframe.size.width
+                 : reframe.crop.area() > 0 ? reframe.crop.width
+                                           : src->width();
+  const int fh = reframe.size.width > 0    ? reframe.size.height
+                 : reframe.crop.area() > 0 ? reframe.crop.height
+                                           : src->height();
+  if (fw != m.width || fh != m.height)
+    throw std::runtime_error(input + ": frames are " + std::to_string(fw) + "x" + std::to_string(fh) +
+                             " but the model is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                             (reframe.crop.area() > 0 || reframe.size.width > 0 ? "" : " (see --crop and --size)"));
   auto tracker = make_tracker(m, textures, cfg);
   track::PoseSmoother smoother;
   smoother.set_enabled(args.flag("smooth"));
@@ -113,6 +121,7 @@ int run_track(int argc, char** argv) {
   cv::Mat bgr;
   int frames = 0;
   while (src->next(&bgr)) {
+    bgr = reframe.apply(bgr);
     const int f = src->index();
     ++frames;
     if (!args.flag("quiet")) progress.update(frames);
