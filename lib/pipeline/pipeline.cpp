@@ -69,15 +69,23 @@ bool Pipeline::push(const FrameView& v, int frame, std::int64_t t_us, std::strin
     set_state(State::kCalibrating, 0.0, "");
   }
   if (state_ == State::kCalibrating) {
+    // The window's frames live in slots allocated once, at the first frame: collecting
+    // a window copies pixels, it does not allocate.
+    if (window_.empty()) {
+      window_.resize(static_cast<std::size_t>(cfg_.window_frames));
+      for (Buffered& b : window_) {
+        b.gray.create(height_, width_, CV_8UC1);
+        b.rgb.create(height_, width_, CV_8UC3);
+      }
+    }
     // A window is consecutive frames: a gap (a dropped frame) starts it again.
-    if (!window_.empty() && frame != window_.back().frame + 1) window_.clear();
-    Buffered b;
-    b.gray = gray_.clone();
-    b.rgb = rgb_.clone();
+    if (window_count_ > 0 && frame != window_[static_cast<std::size_t>(window_count_ - 1)].frame + 1) window_count_ = 0;
+    Buffered& b = window_[static_cast<std::size_t>(window_count_++)];
+    gray_.copyTo(b.gray);
+    rgb_.copyTo(b.rgb);
     b.frame = frame;
     b.t_us = t_us;
-    window_.push_back(std::move(b));
-    const int n = static_cast<int>(window_.size());
+    const int n = window_count_;
     if (n % 10 == 0 && n < cfg_.window_frames)
       set_state(State::kCalibrating, static_cast<double>(n) / cfg_.window_frames, "");
     if (n >= cfg_.window_frames) acquire_window();
@@ -103,7 +111,7 @@ void Pipeline::emit_tracked(const track::Pose& p) {
 void Pipeline::calibrate_again(const std::string& reason) {
   lost_frames_ = 0;
   tracker_.reset();
-  window_.clear();
+  window_count_ = 0;
   set_state(State::kCalibrating, 0.0, reason);
 }
 
@@ -111,7 +119,8 @@ void Pipeline::acquire_window() {
   set_state(State::kAcquiring, 1.0, "");
   acquire::FrameWindow w;
   w.first_index = window_.front().frame;
-  for (const Buffered& b : window_) {
+  for (int i = 0; i < window_count_; ++i) {
+    const Buffered& b = window_[static_cast<std::size_t>(i)];
     w.gray.push_back(b.gray);
     w.rgb.push_back(b.rgb);
   }
@@ -144,7 +153,7 @@ void Pipeline::acquire_window() {
   // Catch up through the window: backward from the reference frame, then forward, so
   // that every frame of the window has a pose; they go out in frame order.
   const int ref = model_.reference_frame - w.first_index;
-  std::vector<track::Pose> poses(window_.size());
+  std::vector<track::Pose> poses(static_cast<std::size_t>(window_count_));
   auto track_at = [&](int i) {
     const Buffered& b = window_[static_cast<std::size_t>(i)];
     return tracker_->track(b.gray.ptr<std::uint8_t>(), static_cast<std::ptrdiff_t>(b.gray.step), b.frame, b.t_us);
@@ -152,8 +161,8 @@ void Pipeline::acquire_window() {
   track_at(ref);
   for (int i = ref - 1; i >= 0; --i) poses[static_cast<std::size_t>(i)] = track_at(i);
   tracker_->reset();
-  for (int i = ref; i < static_cast<int>(window_.size()); ++i) poses[static_cast<std::size_t>(i)] = track_at(i);
-  window_.clear();
+  for (int i = ref; i < window_count_; ++i) poses[static_cast<std::size_t>(i)] = track_at(i);
+  window_count_ = 0;
   for (const track::Pose& p : poses)
     if (state_ != State::kCalibrating) emit_tracked(p);
 }

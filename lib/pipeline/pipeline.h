@@ -81,7 +81,8 @@ class Pipeline {
   MessageSink sink_;
   State state_ = State::kCalibrating;
   int width_ = 0, height_ = 0;
-  std::vector<Buffered> window_;
+  std::vector<Buffered> window_;  // window_frames slots, allocated at the first frame
+  int window_count_ = 0;          // how many hold the window being collected
   Model model_;
   bool have_model_ = false;
   std::vector<cv::Mat> textures_;
