@@ -86,9 +86,11 @@ TEST(Pipeline, TheWindowIsNeverShorterThanAcquisitionNeeds) {
   Pipeline p(cfg, rec.sink());
   const std::vector<std::uint8_t> frame(64 * 48, 90);
   for (int f = 0; f < 8; ++f) p.push(Grey(frame, 64, 48), f, f);
-  for (const json& l : rec.lines) EXPECT_NE(l["state"], "acquiring") << "acquired from fewer than 9 frames";
+  // (value(): reading a missing key through a const json is undefined.)
+  for (const json& l : rec.lines) EXPECT_NE(l.value("state", ""), "acquiring") << "acquired from fewer than 9 frames";
   p.push(Grey(frame, 64, 48), 8, 8);
-  EXPECT_EQ(rec.lines[rec.lines.size() - 2]["state"], "acquiring");
+  ASSERT_GE(rec.lines.size(), 2u);
+  EXPECT_EQ(rec.lines[rec.lines.size() - 2].value("state", ""), "acquiring");
 }
 
 }  // namespace
