@@ -158,6 +158,10 @@ Reframe Reframe::from_options(const Args& args) {
   return r;
 }
 
+cv::Size Reframe::framed(cv::Size source) const {
+  return size.width > 0 ? size : crop.area() > 0 ? crop.size() : source;
+}
+
 cv::Mat Reframe::apply(const cv::Mat& bgr) const {
   cv::Mat out = bgr;
   if (crop.area() > 0) {

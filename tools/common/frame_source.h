@@ -44,6 +44,10 @@ struct Reframe {
   static Reframe from_options(const class Args& args);
   /// `bgr` cut and scaled; throws UsageError when the crop leaves the frame.
   cv::Mat apply(const cv::Mat& bgr) const;
+  /// The size apply() gives frames of `source` size.
+  cv::Size framed(cv::Size source) const;
+  /// Whether it changes anything.
+  bool active() const { return crop.area() > 0 || size.width > 0; }
 };
 
 /// A BGR frame (CV_8UC3, as FrameSource delivers it) as the library's FrameView.

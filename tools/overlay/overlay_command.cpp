@@ -218,10 +218,7 @@ int run_overlay(int argc, char** argv) {
   // The frames as they were tracked: reframed as for track and acquire.
   const Reframe reframe = Reframe::from_options(args);
   auto source = FrameSource::open(input);
-  const cv::Size framed = reframe.size.width > 0    ? reframe.size
-                          : reframe.crop.area() > 0 ? reframe.crop.size()
-                                                    : cv::Size(source->width(), source->height());
-  const FrameSink sink = open_output(out, framed, fps);
+  const FrameSink sink = open_output(out, reframe.framed({source->width(), source->height()}), fps);
   // A video's length is not known up front: the last posed frame stands in for it.
   const long total = source->count() > 0 ? source->count() : std::max(1, last_pose_frame + 1);
   Progress progress("overlay", total);

@@ -78,16 +78,11 @@ int run_track(int argc, char** argv) {
   const Reframe reframe = Reframe::from_options(args);
   auto src = FrameSource::open(input);
   // The frames as the model saw them: reframed as for acquisition.
-  const int fw = reframe.size.width > 0    ? reframe.size.width
-                 : reframe.crop.area() > 0 ? reframe.crop.width
-                                           : src->width();
-  const int fh = reframe.size.width > 0    ? reframe.size.height
-                 : reframe.crop.area() > 0 ? reframe.crop.height
-                                           : src->height();
-  if (fw != m.width || fh != m.height)
-    throw std::runtime_error(input + ": frames are " + std::to_string(fw) + "x" + std::to_string(fh) +
-                             " but the model is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
-                             (reframe.crop.area() > 0 || reframe.size.width > 0 ? "" : " (see --crop and --size)"));
+  const cv::Size framed = reframe.framed({src->width(), src->height()});
+  if (framed.width != m.width || framed.height != m.height)
+    throw std::runtime_error(input + ": frames are " + std::to_string(framed.width) + "x" +
+                             std::to_string(framed.height) + " but the model is " + std::to_string(m.width) + "x" +
+                             std::to_string(m.height) + (reframe.active() ? "" : " (see --crop and --size)"));
   auto tracker = make_tracker(m, textures, cfg);
   track::PoseSmoother smoother;
   smoother.set_enabled(args.flag("smooth"));
