@@ -1,3 +1,27 @@
 # SPDX-License-Identifier: Apache-2.0
 # marionetted, the kiosk daemon (capture backends, pose server, config, systemd).
-# It is built by the daemon issue; until then this folder holds no target.
+# marionetted_config: the daemon's parsers, on their own so that unit tests and the fuzz
+# targets (tests/fuzz) link them without the daemon: the config file and its
+# command-line overrides (config.h, inih), and the commands clients send (client_command.h).
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
+add_library(marionetted_config STATIC config.cpp client_command.cpp)
+target_include_directories(marionetted_config PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(marionetted_config PRIVATE PkgConfig::INIH nlohmann_json::nlohmann_json)
+mn_target_defaults(marionetted_config)
+
+# marionetted itself: the frame loop (daemon.cpp), its sources (replay here: recorded
+# input read by the tools' FrameSource), the pose server and the journald log. It talks
+# to the tracker only through the public C API (libmarionette).
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+add_library(marionetted_core STATIC daemon.cpp log.cpp pose_server.cpp replay_source.cpp)
+target_include_directories(marionetted_core PUBLIC ${PROJECT_SOURCE_DIR}/firmware_app)
+target_link_libraries(marionetted_core
+  PUBLIC marionetted_config marionette::marionette marionette_core
+  PRIVATE marionette_tool_common PkgConfig::SYSTEMD Threads::Threads)
+mn_target_defaults(marionetted_core)
+add_executable(marionetted main.cpp)
+target_link_libraries(marionetted PRIVATE marionetted_core)
+mn_target_defaults(marionetted)
+install(TARGETS marionetted RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+install(FILES marionetted.service DESTINATION lib/systemd/system)
+install(FILES marionetted.conf.example DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/marionetted RENAME marionetted.conf)

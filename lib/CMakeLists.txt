@@ -6,19 +6,23 @@
 # every target hwy/foreach_target.h lists and chosen at run time.
 add_library(marionette_core STATIC
   core/arena.cpp
+  core/message_ring.cpp
   core/file_io.cpp
   core/geometry.cpp
   core/status.cpp
   core/pixel_format.cpp
   core/pixel_format_reference.cpp
-  core/pixel_format_hwy.cpp)
+  core/pixel_format_hwy.cpp
+  core/mjpeg.cpp)
 target_include_directories(marionette_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(marionette_core PUBLIC PkgConfig::HWY)
+target_link_libraries(marionette_core PUBLIC PkgConfig::HWY PRIVATE PkgConfig::TURBOJPEG)
 mn_target_defaults(marionette_core)
 
-# lib/model: the articulated model and its file format (model.json).
-add_library(marionette_model STATIC model/model.cpp model/model_io.cpp)
-target_link_libraries(marionette_model PUBLIC marionette_core PRIVATE nlohmann_json::nlohmann_json)
+# lib/model: the articulated model, its file format (model.json) and its link textures
+# (model_bundle: PNG through libpng; cv::Mat from opencv_core only, never imgcodecs).
+add_library(marionette_model STATIC model/model.cpp model/model_io.cpp model/model_bundle.cpp)
+target_link_libraries(marionette_model PUBLIC marionette_core opencv_core
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::PNG)
 mn_target_defaults(marionette_model)
 
 # lib/kernels: the fused warp/residual/Gauss-Newton/mean-field loops, Highway + scalar reference.
@@ -43,7 +47,7 @@ target_include_directories(marionette PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(marionette PRIVATE marionette_core marionette_model)
+target_link_libraries(marionette PRIVATE marionette_pipeline marionette_core marionette_model)
 set_target_properties(marionette PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   LINK_FLAGS "-Wl,--exclude-libs,ALL")

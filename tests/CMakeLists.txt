@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # Tests by kind, as CTest labels: unit (one stage, closed-form truths, fast),
-# api (public header only), integration (the CLI on generated sequences).
+# api (public header only), integration (the CLI on generated sequences), fuzz (the
+# parsers' fuzz corpora replayed, tests/fuzz).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -20,6 +21,7 @@ endfunction()
 
 add_subdirectory(unit)
 add_subdirectory(api)
+add_subdirectory(fuzz)
 if(MARIONETTE_BUILD_TOOLS)
   add_subdirectory(integration)
 endif()

@@ -28,3 +28,9 @@ set_target_properties(marionette_cli PROPERTIES OUTPUT_NAME marionette)
 target_link_libraries(marionette_cli PRIVATE marionette_toolkit)
 mn_target_defaults(marionette_cli)
 install(TARGETS marionette_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# marionette-client: prints the pose stream of a running marionetted.
+add_executable(marionette_client pose_client/pose_client.cpp)
+set_target_properties(marionette_client PROPERTIES OUTPUT_NAME marionette-client)
+mn_target_defaults(marionette_client)
+install(TARGETS marionette_client RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

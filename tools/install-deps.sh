@@ -9,6 +9,8 @@ PACKAGES=(
   libopencv-dev libeigen3-dev libhwy-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
+  libpng-dev libturbojpeg0-dev libinih-dev libsystemd-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()

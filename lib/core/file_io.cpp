@@ -3,6 +3,7 @@
 #include "core/file_io.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -24,7 +25,44 @@ Status read_text_file(const std::string& path, std::string* text, std::string* e
   return Status::kOk;
 }
 
+Status read_file_bytes(const std::string& path, std::vector<std::uint8_t>* bytes, std::string* error) {
+  // POSIX calls rather than a stream: a stream opens a directory and then reads
+  // nothing, which would look like an empty file instead of an error.
+  auto fail = [&](const char* what, int fd) {
+    const int e = errno;
+    if (fd >= 0) ::close(fd);
+    if (error) *error = path + ": " + what + " (" + std::strerror(e) + ")";
+    return Status::kIoError;
+  };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return fail("cannot open", -1);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return fail("cannot stat", fd);
+  if (S_ISDIR(st.st_mode)) {
+    errno = EISDIR;
+    return fail("read failed", fd);
+  }
+  std::vector<std::uint8_t> data;
+  // st_size is a hint (the file may change under us); read to end of file either way.
+  data.reserve(st.st_size > 0 ? static_cast<std::size_t>(st.st_size) : 0);
+  std::uint8_t chunk[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return fail("read failed", fd);
+    if (n == 0) break;
+    data.insert(data.end(), chunk, chunk + n);
+  }
+  ::close(fd);
+  *bytes = std::move(data);
+  return Status::kOk;
+}
+
 Status write_file_atomic(const std::string& path, const std::string& text, std::string* error) {
+  return write_file_atomic(path, text.data(), text.size(), error);
+}
+
+Status write_file_atomic(const std::string& path, const void* data, std::size_t size, std::string* error) {
   const std::string tmp = path + ".tmp";
   auto fail = [&](const char* what) {
     if (error) *error = path + ": " + what + " (" + std::strerror(errno) + ")";
@@ -33,9 +71,10 @@ Status write_file_atomic(const std::string& path, const std::string& text, std::
   };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return fail("cannot create temporary file");
+  const auto* bytes = static_cast<const char*>(data);
   std::size_t off = 0;
-  while (off < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
+  while (off < size) {
+    const ssize_t n = ::write(fd, bytes + off, size - off);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       ::close(fd);
@@ -49,6 +88,23 @@ Status write_file_atomic(const std::string& path, const std::string& text, std::
   }
   if (::close(fd) != 0) return fail("close failed");
   if (::rename(tmp.c_str(), path.c_str()) != 0) return fail("rename failed");
+  return Status::kOk;
+}
+
+Status sync_directory(const std::string& dir, std::string* error) {
+  const std::string d = dir.empty() ? "." : dir;
+  const int fd = ::open(d.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) {
+    if (error) *error = d + ": cannot open directory (" + std::strerror(errno) + ")";
+    return Status::kIoError;
+  }
+  const int rc = ::fsync(fd);
+  const int e = errno;
+  ::close(fd);
+  if (rc != 0 && e != EINVAL) {
+    if (error) *error = d + ": fsync of the directory failed (" + std::strerror(e) + ")";
+    return Status::kIoError;
+  }
   return Status::kOk;
 }
 

@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // Whole-file reads and crash-safe writes, shared by every file format (model.json,
-// gt.json, pose logs): one place that gets errors and atomicity right.
+// gt.json, pose logs, link textures): one place that gets errors and atomicity right.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/status.h"
 
@@ -12,9 +15,23 @@ namespace mn {
 /// Reads all of `path` into *text. kIoError with "PATH: cannot open (reason)" in *error.
 Status read_text_file(const std::string& path, std::string* text, std::string* error);
 
+/// Reads all of `path` into *bytes, byte for byte (binary files: PNG sidecars). kIoError
+/// with "PATH: cannot open (reason)" or "PATH: read failed (reason)" in *error (a
+/// directory is a read failure, not an empty file). *bytes is only written on success.
+Status read_file_bytes(const std::string& path, std::vector<std::uint8_t>* bytes, std::string* error);
+
 /// Writes `text` to `path` atomically: a temporary file beside it, fsync, rename. A
 /// crash leaves either the old file or the new one, never half of one. kIoError with
 /// the path and reason in *error.
 Status write_file_atomic(const std::string& path, const std::string& text, std::string* error);
+
+/// The same for `size` bytes at `data` (binary files); `data` may be null when size is 0.
+Status write_file_atomic(const std::string& path, const void* data, std::size_t size, std::string* error);
+
+/// fsyncs the directory `dir` ("" is the current one), so that the renames done in it
+/// so far reach the disk before any later one: what makes "textures before model.json"
+/// hold across a power cut, not only across a crash of the process. kIoError with the
+/// reason in *error; a file system that cannot fsync a directory (EINVAL) counts as done.
+Status sync_directory(const std::string& dir, std::string* error);
 
 }  // namespace mn

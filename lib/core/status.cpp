@@ -14,6 +14,10 @@ const char* status_str(Status s) {
     case Status::kOutOfMemory: return "out of memory";
     case Status::kIoError: return "i/o error";
     case Status::kCorruptData: return "corrupt data";
+    case Status::kVersionMismatch: return "version mismatch";
+    case Status::kNoData: return "no data";
+    case Status::kBufferTooSmall: return "buffer too small";
+    case Status::kInternal: return "internal error";
     case Status::kCount: break;
   }
   return "unknown status";

@@ -13,6 +13,10 @@ enum class Status {
   kOutOfMemory,        // the fixed arena is exhausted
   kIoError,            // a file could not be read or written
   kCorruptData,        // a file or message that does not parse or fails validation
+  kVersionMismatch,    // a struct_size or api_version this library does not know
+  kNoData,             // nothing to read yet
+  kBufferTooSmall,     // the caller's buffer cannot hold the answer
+  kInternal,           // a bug: something the library did not expect
   kCount
 };
 

@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
 // The pipeline's state machine (DESIGN.md, "Data flows one way"): CALIBRATING collects
-// the exercise window, ACQUIRING builds the model from it, TRACKING follows the model
-// (catching up through the window's frames first, so that every frame of the window
-// gets a pose too), LOST after the tracker's confidence drops, and back to CALIBRATING
-// when the user stays lost. Every message (state, model, pose) goes, in order, to one
-// sink as a pose-stream line (DESIGN.md, "Pose stream").
+// the exercise window, ACQUIRING learns the model from it, TRACKING follows the model
+// (catching up through the window's frames first, and through the ring of frames that
+// arrived meanwhile, so that every frame gets a pose), LOST after the tracker's
+// confidence drops, and back to CALIBRATING when the user stays lost. Every message
+// (state, model, pose) goes, in order, to one sink as a pose-stream line (DESIGN.md,
+// "Pose stream"), on the thread that pushes.
 //
-// This version runs acquisition on the calling thread: it is what `marionette replay`
-// needs offline, where frames wait for it. The daemon (issue 5) moves acquisition off
-// the capture thread behind the same interface.
+// Acquisition runs inline (`marionette replay`: frames wait for it) or, with
+// `background_acquisition`, on a worker thread while frames keep arriving into a ring
+// (the C API and the daemon). Given the same frames and no ring overflow, both give the
+// same messages: the tracker sees the same frames in the same order.
 #pragma once
 
 #include <cstddef>
@@ -20,8 +22,12 @@
 #include <vector>
 
 #include "acquire/acquire.h"
+#include "core/arena.h"
 #include "core/pixel_format.h"
+#include "core/status.h"
 #include "model/model.h"
+#include "pipeline/acquisition_worker.h"
+#include "pipeline/frame_slots.h"
 #include "track/one_euro.h"
 #include "track/tracker.h"
 
@@ -32,11 +38,15 @@ const char* state_str(State s);
 
 struct PipelineConfig {
   int window_frames = 60;           // the calibration exercise, frames
-  int recalibrate_after_lost = 90;  // frames LOST before calibrating again (3 s at 30 fps)
+  int recalibrate_after_lost = 90;  // frames LOST before calibrating again (3 s at 30 fps); 0 = never
   bool smooth = false;              // One Euro smoothing of the poses (off for evaluation)
   track::OneEuroParams smoothing;
   acquire::AcquireOptions acquire;
   track::TrackerConfig tracker;
+  bool background_acquisition = false;  // learn the model on a worker thread
+  int ring_frames = 90;                 // ... keeping this many frames meanwhile (3 s at 30 fps)
+  bool ring_block = false;              // a full ring makes push() wait, instead of dropping its oldest frame
+  int catch_up_per_frame = 3;           // ring frames tracked per pushed frame while catching up
 };
 
 /// Receives each message line (with its newline; not NUL-terminated) on the thread that
@@ -44,55 +54,120 @@ struct PipelineConfig {
 /// pipeline's own buffer, so that sending one allocates nothing.
 using MessageSink = std::function<void(const char* line, std::size_t length)>;
 
+struct PipelineCounters {
+  long frames_pushed = 0;    // taken
+  long frames_rejected = 0;  // refused by push()
+  long frames_dropped = 0;   // lost: the ring overflowed, or the sequence had a gap
+  long poses = 0;            // pose messages sent (the next seq)
+};
+
 class Pipeline {
  public:
-  Pipeline(const PipelineConfig& config, MessageSink sink);
+  /// Frame memory comes from `arena` when given (it must outlive the pipeline and hold
+  /// memory_required()), else from one block the pipeline allocates at the first frame.
+  Pipeline(const PipelineConfig& config, MessageSink sink, Arena* arena = nullptr);
   ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  /// The frame memory for width x height frames with this config, in bytes.
+  static std::size_t memory_required(const PipelineConfig& config, int width, int height);
+
+  /// Fixes the frame size and carves the frame memory now, rather than at the first frame.
+  bool reserve(int width, int height, std::string* why);
 
   /// One frame in any of the camera formats (core/pixel_format.h) with its index and
   /// capture time (CLOCK_MONOTONIC, us), converted by the library's own conversion. The
-  /// first frame fixes the size; a frame of another size, or one that does not convert
-  /// (truncated, bad stride), is refused: false with the reason in *why, state unchanged.
+  /// first frame fixes the size (unless reserve() did); a frame of another size, or one
+  /// that does not convert (truncated, bad stride), is refused: false with the reason in
+  /// *why, state unchanged.
   bool push(const FrameView& frame_view, int frame, std::int64_t t_us, std::string* why = nullptr);
+  /// The same with the frame already converted into current_gray()/current_rgb().
+  bool push_converted(int frame, std::int64_t t_us, std::string* why = nullptr);
+  /// Where push_converted() reads the frame (valid after reserve() or the first push).
+  const cv::Mat& current_gray() const { return slots_.current_gray; }
+  const cv::Mat& current_rgb() const { return slots_.current_rgb; }
+
+  /// Why the last refused frame was refused (kOk before any).
+  Status last_rejection() const { return last_rejection_; }
+  /// Counts a frame refused before it reached push() (an undecodable MJPEG, say).
+  void note_rejected(Status why = Status::kInvalidArgument) {
+    ++counters_.frames_rejected;
+    last_rejection_ = why;
+  }
+
+  /// Tracks `m` from now on (its textures CV_8UC4 RGBA, one per link), skipping
+  /// calibration; a model being learnt is abandoned. False with the reason when the
+  /// model is for another frame size or cannot be tracked; nothing changes then.
+  bool load_model(const Model& m, const std::vector<cv::Mat>& textures, std::string* why);
+
+  /// The end of the input: waits for a model being learnt, then tracks every frame
+  /// still in the ring, so that every frame pushed has had its pose sent.
+  void finish();
+
+  /// Drops the model being tracked and calibrates again from the next frame.
+  void recalibrate(const std::string& reason);
 
   State state() const { return state_; }
-  /// The latest model acquired and its link textures (CV_8UC4 RGBA), or nullptr before
-  /// the first. It stays while the pipeline calibrates again, until a new one replaces it.
+  double progress() const { return progress_; }
+  const std::string& reason() const { return reason_; }
+  /// The latest model and its link textures (CV_8UC4 RGBA), or nullptr before the
+  /// first. It stays while the pipeline calibrates again, until a new one replaces it.
   const Model* model() const { return have_model_ ? &model_ : nullptr; }
   const std::vector<cv::Mat>& textures() const { return textures_; }
   int model_id() const { return model_id_; }
-  long poses_sent() const { return seq_; }
+  long poses_sent() const { return counters_.poses; }
+  const PipelineCounters& counters() const { return counters_; }
+  /// The last pose sent (smoothed as sent), or nullptr before the first.
+  const track::Pose* latest_pose() const { return counters_.poses > 0 ? &last_pose_ : nullptr; }
+  /// While ACQUIRING, the frames the ring still takes before it drops (or blocks).
+  int ring_free() const { return ring_.capacity() - ring_.size(); }
+  int width() const { return width_; }
+  int height() const { return height_; }
 
  private:
-  struct Buffered {
-    cv::Mat gray, rgb;
-    int frame;
-    std::int64_t t_us;
-  };
   void send(const std::string& line) { sink_(line.data(), line.size()); }
   void set_state(State s, double progress, const std::string& reason);
-  void acquire_window();
+  void begin_acquisition();
+  void adopt(AcquisitionResult r);
+  void poll_worker(bool wait);
+  void abandon_job();
   void calibrate_again(const std::string& reason);
+  void start_tracking(Model m, std::vector<cv::Mat> textures, std::unique_ptr<track::Tracker> tracker);
   void emit_pose(track::Pose p);
   /// A tracked frame's pose, with the state message before it when the state changes.
   void emit_tracked(const track::Pose& p);
+  void track_slot(const cv::Mat& gray, int frame, std::int64_t t_us);
+  void track_ring_front();
+  void collect(int frame, std::int64_t t_us);
+  void keep_in_ring(int frame, std::int64_t t_us);
 
   PipelineConfig cfg_;
   MessageSink sink_;
+  Arena* arena_ = nullptr;
+  std::unique_ptr<Arena> own_arena_;
+  FrameSlots slots_;
+  FrameRing ring_;
   State state_ = State::kCalibrating;
+  double progress_ = 0;
+  std::string reason_;
   int width_ = 0, height_ = 0;
-  std::vector<Buffered> window_;  // window_frames slots, allocated at the first frame
-  int window_count_ = 0;          // how many hold the window being collected
+  bool hello_sent_ = false;
+  int window_count_ = 0;  // how many window slots hold the window being collected
+  long last_frame_ = -1;
   Model model_;
   bool have_model_ = false;
   std::vector<cv::Mat> textures_;
   int model_id_ = 0;
   std::unique_ptr<track::Tracker> tracker_;
+  std::unique_ptr<AcquisitionWorker> worker_;
+  bool abandon_job_ = false;  // the running job's result is no longer wanted
   track::PoseSmoother smoother_;
-  long seq_ = 0;
+  PipelineCounters counters_;
+  Status last_rejection_ = Status::kOk;
+  track::Pose last_pose_;
   int lost_frames_ = 0;
   std::vector<char> line_;
-  cv::Mat gray_, rgb_;  // the current frame, converted (reused from frame to frame)
 };
 
 }  // namespace mn::pipeline

@@ -1,9 +1,10 @@
 # SPDX-License-Identifier: Apache-2.0
 mn_add_test(core_test unit
   SOURCES core/arena_test.cpp core/geometry_test.cpp core/image_test.cpp core/pixel_format_test.cpp
-  LIBS marionette_core PkgConfig::HWY)
+          core/mjpeg_test.cpp
+  LIBS marionette_core PkgConfig::HWY PkgConfig::TURBOJPEG)
 mn_add_test(kernels_test unit SOURCES kernels/warp_kernels_test.cpp kernels/template_cost_test.cpp LIBS marionette_kernels)
-mn_add_test(model_test unit SOURCES model/model_io_test.cpp LIBS marionette_model)
+mn_add_test(model_test unit SOURCES model/model_io_test.cpp model/model_bundle_test.cpp LIBS marionette_model PkgConfig::PNG)
 if(MARIONETTE_BUILD_TOOLS)
   mn_add_test(synth_test unit SOURCES synth/synth_test.cpp LIBS marionette_toolkit)
   mn_add_test(eval_test unit SOURCES eval/assignment_test.cpp eval/eval_test.cpp eval/pose_log_test.cpp LIBS marionette_toolkit)
@@ -23,3 +24,7 @@ mn_add_test(track_test unit
 mn_add_test(pipeline_test unit SOURCES pipeline/pipeline_test.cpp LIBS marionette_pipeline nlohmann_json::nlohmann_json)
 # Its own binary: it replaces the process's allocation functions to count them.
 mn_add_test(track_alloc_test unit SOURCES track/tracker_alloc_test.cpp LIBS marionette_track)
+if(MARIONETTE_BUILD_FIRMWARE_APP)
+  mn_add_test(daemon_config_test unit SOURCES daemon/config_test.cpp daemon/client_command_test.cpp
+    LIBS marionetted_config nlohmann_json::nlohmann_json)
+endif()

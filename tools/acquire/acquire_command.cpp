@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -16,10 +15,10 @@
 #include "common/frame_source.h"
 #include "common/progress.h"
 #include "core/pixel_format.h"
+#include "model/model_bundle.h"
 #include "model/model_io.h"
 
 namespace mn::tools {
-namespace fs = std::filesystem;
 
 acquire::FrameWindow read_window(const std::string& input, int max_frames, const Reframe& reframe) {
   auto src = FrameSource::open(input);
@@ -67,16 +66,10 @@ cv::Mat draw_overlay(const cv::Mat& ref_rgb, const acquire::AcquireResult& r) {
 }
 
 void save_model_with_textures(const std::string& out, const Model& m, const std::vector<cv::Mat>& rgba) {
-  // Textures first, the model last: a model file never names a texture that is not there.
-  const fs::path dir = fs::path(out).parent_path().empty() ? fs::path(".") : fs::path(out).parent_path();
-  for (std::size_t i = 0; i < rgba.size() && i < m.links.size(); ++i) {
-    cv::Mat bgra;
-    cv::cvtColor(rgba[i], bgra, cv::COLOR_RGBA2BGRA);
-    const std::string path = (dir / m.links[i].texture).string();
-    if (!cv::imwrite(path, bgra)) throw std::runtime_error(path + ": cannot write link texture");
-  }
+  // The library's writer (textures first, model.json last), so the CLI, the C API and the
+  // daemon write the same files.
   std::string error;
-  if (save_model(out, m, &error) != Status::kOk) throw std::runtime_error(error);
+  if (save_model_bundle(out, m, rgba, &error) != Status::kOk) throw std::runtime_error(error);
 }
 
 int run_acquire(int argc, char** argv) {

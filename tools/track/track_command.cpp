@@ -9,41 +9,25 @@
 
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "common/args.h"
 #include "common/frame_source.h"
 #include "common/progress.h"
+#include "model/model_bundle.h"
 #include "model/model_io.h"
 #include "track/from_textures.h"
 #include "track/one_euro.h"
 #include "track/pose_stream.h"
 
-namespace fs = std::filesystem;
-
 namespace mn::tools {
 
 std::vector<cv::Mat> load_link_textures(const std::string& model_path, const Model& m) {
-  const fs::path dir = fs::path(model_path).parent_path();
+  // The library's reader, so the CLI, the C API and the daemon take the same files.
   std::vector<cv::Mat> out;
-  for (const ModelLink& l : m.links) {
-    if (l.texture.empty()) throw std::runtime_error(model_path + ": link " + std::to_string(l.id) + " has no texture");
-    const std::string path = (dir / l.texture).string();
-    cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
-    if (img.empty()) throw std::runtime_error(path + ": cannot read link " + std::to_string(l.id) + "'s texture");
-    if (img.type() != CV_8UC4)
-      throw std::runtime_error(path + ": link texture must be 8-bit RGBA (alpha is the support)");
-    if (img.cols != l.bbox.w || img.rows != l.bbox.h)
-      throw std::runtime_error(path + ": texture is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
-                               " but link " + std::to_string(l.id) + "'s box is " + std::to_string(l.bbox.w) + "x" +
-                               std::to_string(l.bbox.h));
-    cv::cvtColor(img, img, cv::COLOR_BGRA2RGBA);
-    out.push_back(img);
-  }
+  std::string error;
+  if (load_model_textures(model_path, m, &out, &error) != Status::kOk) throw std::runtime_error(error);
   return out;
 }
 

@@ -1,0 +1,136 @@
+// SPDX-License-Identifier: Apache-2.0
+// The `replay:PATH[@fast]` source: a recording (frames directory or video, read by the
+// tools' FrameSource) played as if it were the camera. Paced, each frame is due at
+// start + n / fps and is stamped with the monotonic time it was delivered, as a camera
+// stamps its buffers; @fast delivers each as soon as the tracker has taken the last.
+// With a loop count the recording starts over, the sequence numbers running on.
+#include <time.h>
+
+#include <chrono>
+#include <exception>
+#include <opencv2/core.hpp>
+#include <thread>
+
+#include "common/frame_source.h"
+#include "source.h"
+
+namespace mn::daemon {
+
+std::int64_t monotonic_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+namespace {
+
+class ReplaySource final : public Source {
+ public:
+  ReplaySource(std::string path, bool fast, int loop, double fps)
+      : path_(std::move(path)), fast_(fast), loop_(loop), fps_(fps) {}
+
+  bool open(std::string* why) {
+    try {
+      frames_ = tools::FrameSource::open(path_);
+      if (!frames_->next(&pending_)) {
+        *why = path_ + ": the recording holds no frames";
+        return false;
+      }
+      have_pending_ = true;
+      width_ = pending_.cols;
+      height_ = pending_.rows;
+      return true;
+    } catch (const std::exception& e) {
+      *why = e.what();
+      return false;
+    }
+  }
+
+  Next next(CapturedFrame* out, std::string* why) override {
+    try {
+      if (!have_pending_ && !advance()) return Next::kEnd;
+      if (!fast_) {
+        // Paced: wait for the frame's due time, in steps short enough for the frame loop.
+        if (sequence_ == 0) start_us_ = monotonic_us();
+        const std::int64_t due = start_us_ + static_cast<std::int64_t>(static_cast<double>(sequence_) * 1e6 / fps_);
+        const std::int64_t wait = due - monotonic_us();
+        if (wait > 0) {
+          std::this_thread::sleep_for(std::chrono::microseconds(std::min<std::int64_t>(wait, 100000)));
+          if (due - monotonic_us() > 0) return Next::kRetry;
+        }
+      }
+      current_ = pending_;  // shares pixels; pending_ gets a new buffer on the next read
+      have_pending_ = false;
+      out->format = MN_PIXEL_BGR24;
+      out->data = current_.data;
+      out->width = current_.cols;
+      out->height = current_.rows;
+      out->stride_bytes = static_cast<std::ptrdiff_t>(current_.step);
+      out->size_bytes = current_.step * static_cast<std::size_t>(current_.rows);
+      out->sequence = sequence_++;
+      out->timestamp_us = monotonic_us();
+      return Next::kFrame;
+    } catch (const std::exception& e) {
+      *why = e.what();  // an unreadable frame in the middle: the recording ends there
+      return Next::kEnd;
+    }
+  }
+
+  int width() const override { return width_; }
+  int height() const override { return height_; }
+  bool lossless() const override { return fast_; }
+  std::string describe() const override {
+    return "replay:" + path_ + (fast_ ? "@fast" : "") + " (" + std::to_string(width_) + "x" + std::to_string(height_) +
+           (fast_ ? "" : ", " + std::to_string(fps_) + " fps") + ")";
+  }
+
+ private:
+  bool advance() {
+    pending_ = cv::Mat();  // a fresh buffer: current_ still holds the frame being pushed
+    if (frames_->next(&pending_)) return have_pending_ = true;
+    ++passes_;
+    if (loop_ != 0 && passes_ >= loop_) return false;
+    frames_ = tools::FrameSource::open(path_);
+    return have_pending_ = frames_->next(&pending_);
+  }
+
+  std::string path_;
+  bool fast_;
+  int loop_;
+  double fps_;
+  std::unique_ptr<tools::FrameSource> frames_;
+  cv::Mat pending_, current_;
+  bool have_pending_ = false;
+  int width_ = 0, height_ = 0, passes_ = 0;
+  std::int64_t sequence_ = 0, start_us_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Source> open_source(const SourceOptions& o, std::string* why) {
+  const std::string& uri = o.uri;
+  if (uri.rfind("replay:", 0) == 0) {
+    std::string path = uri.substr(7);
+    bool fast = false;
+    if (path.size() > 5 && path.compare(path.size() - 5, 5, "@fast") == 0) {
+      fast = true;
+      path.resize(path.size() - 5);
+    }
+    if (path.empty()) {
+      *why = uri + ": replay needs a path (replay:DIR or replay:VIDEO, optionally @fast)";
+      return nullptr;
+    }
+    auto s = std::make_unique<ReplaySource>(path, fast, o.loop, o.fps);
+    if (!s->open(why)) return nullptr;
+    return s;
+  }
+  if (uri.rfind("v4l2:", 0) == 0 || uri.rfind("libcamera:", 0) == 0) {
+    *why = uri + ": camera capture (V4L2, libcamera) is not built yet; it comes with the platform issue (6)";
+    return nullptr;
+  }
+  *why = uri.empty() ? std::string("no source: give --source or [source] uri")
+                     : uri + ": unknown source (expected replay:PATH[@fast], v4l2:/dev/videoN or libcamera:ID)";
+  return nullptr;
+}
+
+}  // namespace mn::daemon

@@ -1,0 +1,355 @@
+// SPDX-License-Identifier: Apache-2.0
+// model.json with its link textures: an exact round trip of every RGBA byte (alpha 0
+// pixels included), other PNG types converted to RGBA, every refusal of a bad model or
+// sidecar with the file named and nothing loaded, and saves that fail part-way without
+// ever leaving a model that names a missing texture.
+#include "model/model_bundle.h"
+
+#include <gtest/gtest.h>
+#include <png.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+
+#include "core/file_io.h"
+#include "model/model_io.h"
+
+namespace mn {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Three links in a chain, ids not equal to their index (0, 3, 7), so that names made
+/// from ids are told apart from names made from positions.
+Model ChainModel() {
+  Model m;
+  m.width = 160;
+  m.height = 120;
+  m.reference_frame = 4;
+  m.links.push_back({0, -1, {0, 0, 160, 120}, {80, 60}, 19200, "link0.png"});
+  m.links.push_back({3, 0, {40, 30, 33, 21}, {56.5, 40.5}, 600, "link3.png"});
+  m.links.push_back({7, 3, {70, 40, 17, 9}, {78, 44}, 120, ""});  // saved as link7.png
+  m.joints.push_back({0, 3, {45.0, 35.0}, 0.9, 0.2});
+  m.joints.push_back({3, 7, {72.0, 44.0}, 0.8, 0.3});
+  return m;
+}
+
+/// Random RGBA of every link's box size: any byte value in every channel, so alpha 0
+/// and 255 both occur with arbitrary colour under them (what a codec that premultiplies
+/// or drops hidden colour would get wrong).
+std::vector<cv::Mat> RandomTextures(const Model& m, unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::vector<cv::Mat> out;
+  for (const auto& l : m.links) {
+    cv::Mat t(l.bbox.h, l.bbox.w, CV_8UC4);
+    for (int y = 0; y < t.rows; ++y)
+      for (int x = 0; x < t.cols * 4; ++x) t.ptr<std::uint8_t>(y)[x] = static_cast<std::uint8_t>(rng());
+    for (int x = 0; x < t.cols; ++x) {
+      t.ptr<std::uint8_t>(0)[4 * x + 3] = 0;  // a row of fully transparent pixels
+      t.ptr<std::uint8_t>(t.rows - 1)[4 * x + 3] = 255;
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
+bool SameBytes(const cv::Mat& a, const cv::Mat& b) {
+  if (a.type() != b.type() || a.size() != b.size()) return false;
+  for (int y = 0; y < a.rows; ++y)
+    if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
+  return true;
+}
+
+std::vector<std::uint8_t> EncodePng(const cv::Mat& pixels, png_uint_32 format) {
+  png_image img{};
+  img.version = PNG_IMAGE_VERSION;
+  img.width = static_cast<png_uint_32>(pixels.cols);
+  img.height = static_cast<png_uint_32>(pixels.rows);
+  img.format = format;
+  png_alloc_size_t size = 0;
+  EXPECT_TRUE(png_image_write_get_memory_size(img, size, 0, pixels.data, 0, nullptr)) << img.message;
+  std::vector<std::uint8_t> out(size);
+  EXPECT_TRUE(png_image_write_to_memory(&img, out.data(), &size, 0, pixels.data, 0, nullptr)) << img.message;
+  out.resize(size);
+  return out;
+}
+
+void WriteBytes(const fs::path& p, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream(p, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::vector<std::uint8_t> ReadBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class ModelBundleTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("mn_bundle_" + std::to_string(getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    model_path = (dir / "model.json").string();
+  }
+  void TearDown() override {
+    fs::permissions(dir, fs::perms::owner_all);
+    fs::remove_all(dir);
+  }
+  /// Saves the chain model and its textures; the test fails if that does not work.
+  void SaveGood() {
+    std::string err;
+    ASSERT_EQ(save_model_bundle(model_path, model, textures, &err), Status::kOk) << err;
+  }
+  /// Loading fails with `status`, the error contains `part`, and *out is untouched.
+  void ExpectLoadRefused(Status status, const std::string& part) {
+    ModelBundle out;
+    out.model.width = 7;  // a sentinel that must survive
+    std::string err;
+    EXPECT_EQ(load_model_bundle(model_path, &out, &err), status) << err;
+    EXPECT_NE(err.find(part), std::string::npos) << "error was: " << err;
+    EXPECT_EQ(out.model.width, 7);
+    EXPECT_TRUE(out.model.links.empty());
+    EXPECT_TRUE(out.textures.empty());
+  }
+  /// Nothing at all in the directory (no model, no texture, no temporary file).
+  bool DirEmpty() const { return fs::is_empty(dir); }
+
+  fs::path dir;
+  std::string model_path;
+  Model model = ChainModel();
+  std::vector<cv::Mat> textures = RandomTextures(ChainModel());
+};
+
+TEST_F(ModelBundleTest, RoundTripsEveryPixelExactly) {
+  SaveGood();
+  EXPECT_TRUE(fs::exists(dir / "link0.png"));
+  EXPECT_TRUE(fs::exists(dir / "link3.png"));
+  EXPECT_TRUE(fs::exists(dir / "link7.png"));  // the empty name became link<ID>.png
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+  ModelBundle b;
+  std::string err;
+  ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
+  ASSERT_EQ(b.model.links.size(), 3u);
+  EXPECT_EQ(b.model.links[2].texture, "link7.png");  // and the saved model records it
+  EXPECT_EQ(b.model.links[1].bbox.w, 33);
+  EXPECT_EQ(b.model.joints.size(), 2u);
+  ASSERT_EQ(b.textures.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(SameBytes(b.textures[i], textures[i])) << "texture " << i;
+
+  // The file is a plain 8-bit RGBA PNG (IHDR: bit depth 8, colour type 6) that any
+  // PNG reader takes.
+  const auto png = ReadBytes(dir / "link3.png");
+  ASSERT_GT(png.size(), 26u);
+  EXPECT_EQ(png[1], 'P');
+  EXPECT_EQ(png[24], 8);
+  EXPECT_EQ(png[25], 6);
+}
+
+TEST_F(ModelBundleTest, TexturesMayLiveInAFolderBelowTheModel) {
+  fs::create_directories(dir / "tex");
+  model.links[1].texture = "tex/upper.png";
+  SaveGood();
+  ModelBundle b;
+  std::string err;
+  ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
+  EXPECT_EQ(b.model.links[1].texture, "tex/upper.png");
+  EXPECT_TRUE(SameBytes(b.textures[1], textures[1]));
+}
+
+TEST_F(ModelBundleTest, ReadsOtherPngTypesAsRgba) {
+  SaveGood();
+  // Link 3's texture as 8-bit gray, link 7's as RGB without alpha: libpng converts them.
+  cv::Mat gray(21, 33, CV_8UC1), rgb(9, 17, CV_8UC3);
+  cv::randu(gray, 0, 256);
+  cv::randu(rgb, 0, 256);
+  WriteBytes(dir / "link3.png", EncodePng(gray, PNG_FORMAT_GRAY));
+  WriteBytes(dir / "link7.png", EncodePng(rgb, PNG_FORMAT_RGB));
+  ModelBundle b;
+  std::string err;
+  ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
+  for (int y = 0; y < gray.rows; ++y)
+    for (int x = 0; x < gray.cols; ++x) {
+      const auto p = b.textures[1].at<cv::Vec4b>(y, x);
+      const std::uint8_t g = gray.at<std::uint8_t>(y, x);
+      ASSERT_EQ(p, cv::Vec4b(g, g, g, 255)) << x << "," << y;
+    }
+  for (int y = 0; y < rgb.rows; ++y)
+    for (int x = 0; x < rgb.cols; ++x) {
+      const auto p = b.textures[2].at<cv::Vec4b>(y, x);
+      const auto c = rgb.at<cv::Vec3b>(y, x);
+      ASSERT_EQ(p, cv::Vec4b(c[0], c[1], c[2], 255)) << x << "," << y;
+    }
+}
+
+TEST_F(ModelBundleTest, RefusesTextureNamesThatLeaveTheModelsFolder) {
+  // load_model already refuses these in the JSON; the texture half checks on its own too,
+  // for models that did not come from a file.
+  const std::vector<std::string> names = {
+      "/etc/passwd", "../link0.png", "tex/../../link0.png", "..", "tex/", ".", std::string("link0.png\0x", 11)};
+  for (const std::string& name : names) {
+    Model m = ChainModel();
+    m.links[1].texture = name;
+    std::vector<cv::Mat> out;
+    std::string err;
+    EXPECT_EQ(load_model_textures(model_path, m, &out, &err), Status::kCorruptData) << name;
+    EXPECT_NE(err.find("link 3"), std::string::npos) << err;
+    EXPECT_TRUE(out.empty());
+    EXPECT_EQ(save_model_bundle(model_path, m, textures, &err), Status::kInvalidArgument) << name;
+    EXPECT_NE(err.find("link 3"), std::string::npos) << err;
+    EXPECT_TRUE(DirEmpty()) << name;
+  }
+  // In model.json itself, with the file named.
+  SaveGood();
+  std::string text;
+  ASSERT_EQ(read_text_file(model_path, &text, nullptr), Status::kOk);
+  text.replace(text.find("\"link3.png\""), 11, "\"../link3.png\"");
+  ASSERT_EQ(write_file_atomic(model_path, text, nullptr), Status::kOk);
+  ExpectLoadRefused(Status::kCorruptData, model_path);
+}
+
+TEST_F(ModelBundleTest, RefusesAMissingTexture) {
+  SaveGood();
+  fs::remove(dir / "link3.png");
+  ExpectLoadRefused(Status::kIoError, (dir / "link3.png").string() + ": cannot read link 3's texture: cannot open");
+}
+
+TEST_F(ModelBundleTest, RefusesATextureThatIsADirectory) {
+  SaveGood();
+  fs::remove(dir / "link3.png");
+  fs::create_directory(dir / "link3.png");
+  ExpectLoadRefused(Status::kIoError, (dir / "link3.png").string());
+}
+
+TEST_F(ModelBundleTest, RefusesATextureOfTheWrongSize) {
+  SaveGood();
+  cv::Mat other(21, 34, CV_8UC4, cv::Scalar(1, 2, 3, 4));
+  WriteBytes(dir / "link3.png", EncodePng(other, PNG_FORMAT_RGBA));
+  ExpectLoadRefused(Status::kCorruptData, "texture is 34x21 but the link's box is 33x21");
+}
+
+TEST_F(ModelBundleTest, RefusesATruncatedPng) {
+  SaveGood();
+  auto png = ReadBytes(dir / "link0.png");
+  png.resize(png.size() / 2);
+  WriteBytes(dir / "link0.png", png);
+  ExpectLoadRefused(Status::kCorruptData, (dir / "link0.png").string());
+}
+
+TEST_F(ModelBundleTest, RefusesAFileThatIsNotAPng) {
+  SaveGood();
+  WriteBytes(dir / "link7.png", {'G', 'I', 'F', '8', '9', 'a', 0, 0, 0, 0});
+  ExpectLoadRefused(Status::kCorruptData, "not a PNG (no PNG signature)");
+  WriteBytes(dir / "link7.png", {});
+  ExpectLoadRefused(Status::kCorruptData, (dir / "link7.png").string() + ": link 7's texture: not a PNG");
+  // A PNG signature and then nothing that libpng can read.
+  WriteBytes(dir / "link7.png", {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n', 0, 0, 0});
+  ExpectLoadRefused(Status::kCorruptData, "not a readable PNG");
+}
+
+TEST_F(ModelBundleTest, RefusesAPngWithADamagedChecksum) {
+  SaveGood();
+  auto png = ReadBytes(dir / "link3.png");
+  png[png.size() / 2] ^= 0x5A;  // inside IDAT: its CRC no longer matches
+  WriteBytes(dir / "link3.png", png);
+  ExpectLoadRefused(Status::kCorruptData, "link 3's texture");
+}
+
+TEST_F(ModelBundleTest, NeverHalfLoadsAModelWhoseLastTextureIsCorrupt) {
+  SaveGood();
+  // model.json and the first two textures are fine; only the last one fails.
+  auto png = ReadBytes(dir / "link7.png");
+  png.resize(png.size() - 20);
+  WriteBytes(dir / "link7.png", png);
+  ExpectLoadRefused(Status::kCorruptData, "link7.png");
+  // A bad model.json is refused as load_model refuses it.
+  std::ofstream(model_path) << "{\"format\":\"marionette-model\"";
+  ExpectLoadRefused(Status::kCorruptData, model_path);
+  fs::remove(model_path);
+  ExpectLoadRefused(Status::kIoError, model_path);
+}
+
+TEST_F(ModelBundleTest, SaveChecksEverythingBeforeWritingAnything) {
+  std::string err;
+  auto refused = [&](const Model& m, const std::vector<cv::Mat>& t, const std::string& part) {
+    EXPECT_EQ(save_model_bundle(model_path, m, t, &err), Status::kInvalidArgument) << part;
+    EXPECT_NE(err.find(part), std::string::npos) << "error was: " << err;
+    EXPECT_EQ(err.rfind(model_path, 0), 0u) << err;
+    EXPECT_TRUE(DirEmpty()) << part;
+  };
+  Model bad = model;
+  bad.links[1].parent = 42;
+  refused(bad, textures, "invalid model");
+  refused(model, {textures[0], textures[1]}, "2 textures for 3 links");
+  std::vector<cv::Mat> t = textures;
+  t[1] = cv::Mat(21, 33, CV_8UC3, cv::Scalar(1, 2, 3));
+  refused(model, t, "not 8-bit RGBA");
+  t = textures;
+  t[2] = cv::Mat(10, 17, CV_8UC4);
+  refused(model, t, "17x10 but its box is 17x9");
+  Model empty_box = model;
+  empty_box.links[2].bbox.w = 0;
+  t = textures;
+  t[2] = cv::Mat();
+  refused(empty_box, t, "a PNG cannot be empty");
+  Model shared = model;
+  shared.links[2].texture = "link3.png";
+  refused(shared, textures, "shares the texture name");
+  shared.links[2].texture = "./link3.png";  // the same file, spelt otherwise
+  refused(shared, textures, "shares the texture name");
+  Model clobber = model;
+  clobber.links[0].texture = "model.json";
+  refused(clobber, textures, "overwrite the model file");
+  Model temporary = model;
+  temporary.links[2].texture = "link3.png.tmp";  // link3.png's temporary file
+  refused(temporary, textures, "ends in .tmp");
+}
+
+TEST_F(ModelBundleTest, AFailedTextureWriteWritesNoModel) {
+  // link3.png cannot be replaced (a non-empty directory is in its place: this stops root
+  // too, unlike file permissions), so the save stops there and model.json never appears.
+  fs::create_directories(dir / "link3.png" / "keep");
+  std::string err;
+  EXPECT_EQ(save_model_bundle(model_path, model, textures, &err), Status::kIoError);
+  EXPECT_NE(err.find("link3.png"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(model_path));
+  EXPECT_FALSE(fs::exists(dir / "link3.png.tmp"));
+  EXPECT_FALSE(fs::exists(dir / "link7.png"));  // written after link3, so never
+}
+
+TEST_F(ModelBundleTest, AFailedModelWriteLeavesTheOldModelWithItsTexturesThere) {
+  SaveGood();
+  // A second save with new textures whose model.json cannot be written (its temporary
+  // file's name is taken by a non-empty directory), after every texture was replaced.
+  fs::create_directories(dir / "model.json.tmp" / "keep");
+  Model renamed = model;
+  renamed.links[1].texture = "upper_v2.png";
+  const auto next = RandomTextures(model, 2);
+  std::string err;
+  EXPECT_EQ(save_model_bundle(model_path, renamed, next, &err), Status::kIoError);
+  EXPECT_NE(err.find(model_path), std::string::npos) << err;
+  EXPECT_TRUE(fs::exists(dir / "upper_v2.png"));
+  // The model on disk is the first one, and every texture it names is there.
+  ModelBundle b;
+  ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
+  EXPECT_EQ(b.model.links[1].texture, "link3.png");
+  EXPECT_TRUE(SameBytes(b.textures[1], textures[1]));  // not the second save's: that one used a new name
+}
+
+TEST_F(ModelBundleTest, AReadOnlyFolderWritesNothing) {
+  if (geteuid() == 0) GTEST_SKIP() << "root writes into read-only folders; the directory tests above cover root";
+  fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec);
+  std::string err;
+  EXPECT_EQ(save_model_bundle(model_path, model, textures, &err), Status::kIoError);
+  fs::permissions(dir, fs::perms::owner_all);
+  EXPECT_TRUE(DirEmpty());
+}
+
+}  // namespace
+}  // namespace mn
