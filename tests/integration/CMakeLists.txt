@@ -16,3 +16,7 @@ mn_add_test(overlay_cli_test integration SOURCES overlay_cli_test.cpp cli_runner
 add_dependencies(overlay_cli_test marionette_cli)
 mn_add_test(track_cli_test integration SOURCES track_cli_test.cpp cli_runner.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(track_cli_test marionette_cli)
+# marionetted and marionette-client as real processes on real sockets.
+mn_add_test(daemon_test integration SOURCES daemon_test.cpp daemon_runner.cpp cli_runner.cpp
+  LIBS nlohmann_json::nlohmann_json)
+add_dependencies(daemon_test marionette_cli marionetted marionette_client)

@@ -161,6 +161,7 @@ int main(int argc, char** argv) {
       }
     }
     pending.erase(0, start);
+    std::fflush(out);  // each batch as it comes: a reader of the file or pipe sees it live
     if (done) break;
   }
   if (out != stdout) std::fclose(out);

@@ -1,0 +1,205 @@
+// SPDX-License-Identifier: Apache-2.0
+// marionetted as a kiosk integrator meets it: a real process on a recorded sequence,
+// real clients (marionette-client) on its Unix and TCP sockets, real signals.
+//  - @fast drops no frame, so each client's stream equals `marionette replay` on the
+//    same frames message for message (only the capture timestamps differ);
+//  - SIGTERM stops it within a second, even while a model is being learnt;
+//  - SIGHUP reloads the config, and a bad one is refused with the running one kept;
+//  - bad config, bad source and a corrupt model file each get a clear reason.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli_runner.h"
+#include "daemon_runner.h"
+
+namespace mn::testing {
+namespace {
+
+using json = nlohmann::json;
+
+class Daemon : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("daemon");
+    const RunResult r = run_marionette({"synth", "upper-body", "--out", *dir_ / "rec", "--frames", "150"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string rec() { return *dir_ / "rec"; }
+  static TempDir* dir_;
+};
+TempDir* Daemon::dir_ = nullptr;
+
+// The stream's messages without what may rightly differ between runs: stats lines
+// (timing) and capture timestamps.
+std::vector<json> comparable(const std::string& text) {
+  std::vector<json> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    json j = json::parse(line);
+    if (j["type"] == "stats") continue;
+    j.erase("t_us");
+    out.push_back(j);
+  }
+  return out;
+}
+
+TEST_F(Daemon, AFastReplayStreamsTheSameMessagesAsMarionetteReplayOnBothSockets) {
+  TempDir t("daemon_e2e");
+  const RunResult r = run_marionette({"replay", rec(), "--out", t / "replay.jsonl", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  ChildProcess d(
+      "marionetted",
+      {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / "p.sock", "--listen", "tcp:127.0.0.1:0",
+       "--source.wait_clients=2", "--pipeline.smooth=false", "--server.stats_interval_s=0.5"},
+      t / "daemon.log");
+  ASSERT_TRUE(d.wait_for_log("waiting for 2 client", 10)) << d.log();
+  const std::string tcp = d.tcp_address();
+  ASSERT_FALSE(tcp.empty()) << d.log();
+  ChildProcess unix_client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "unix.jsonl"}, t / "u.log");
+  ChildProcess tcp_client("marionette-client", {tcp, "--out", t / "tcp.jsonl"}, t / "t.log");
+  EXPECT_EQ(d.wait(120), 0) << d.log();
+  EXPECT_EQ(unix_client.wait(10), 0) << unix_client.log();
+  EXPECT_EQ(tcp_client.wait(10), 0) << tcp_client.log();
+
+  const std::vector<json> want = comparable(read_file(t / "replay.jsonl"));
+  long poses = 0;
+  for (const json& j : want) poses += j["type"] == "pose";
+  ASSERT_EQ(poses, 150) << "replay gives every frame a pose";
+  for (const char* name : {"unix.jsonl", "tcp.jsonl"}) {
+    const std::string text = read_file(t / name);
+    EXPECT_NE(text.find("\"type\":\"stats\""), std::string::npos) << name << ": no stats message";
+    const std::vector<json> got = comparable(text);
+    ASSERT_EQ(got.size(), want.size()) << name;
+    for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << name << ", message " << i;
+  }
+  EXPECT_NE(d.log().find("stopped: 150 frames"), std::string::npos) << d.log();
+}
+
+TEST_F(Daemon, SigtermStopsItWithinASecondEvenWhileAModelIsBeingLearnt) {
+  TempDir t("daemon_term");
+  // Paced at 60 fps, the 60-frame window is full after a second; acquisition then takes seconds.
+  ChildProcess d(
+      "marionetted",
+      {"--source", "replay:" + rec(), "--source.fps=60", "--listen", "unix:" + t / "p.sock", "--source.wait_clients=1"},
+      t / "daemon.log");
+  ASSERT_TRUE(d.wait_for_log("waiting for 1 client", 10)) << d.log();
+  ChildProcess client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "c.jsonl"}, t / "c.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  bool acquiring = false;
+  while (!acquiring && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) {
+    acquiring = read_file(t / "c.jsonl").find("\"state\":\"acquiring\"") != std::string::npos;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(acquiring) << d.log();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // well inside acquisition
+  const auto sent = std::chrono::steady_clock::now();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(5), 0) << d.log();
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  std::printf("SIGTERM during acquisition: exited in %.3f s\n", took);
+  EXPECT_LT(took, 1.0) << "SIGTERM took " << took << " s\n" << d.log();
+  EXPECT_EQ(client.wait(5), 0) << "the client sees the stream end";
+  EXPECT_FALSE(std::filesystem::exists(t / "p.sock")) << "the socket file is removed";
+}
+
+TEST_F(Daemon, SighupReloadsTheConfigAndKeepsTheRunningOneWhenTheNewOneIsBad) {
+  TempDir t("daemon_hup");
+  const std::string conf = t / "m.conf";
+  const std::string base = "[source]\nuri = replay:" + rec() + "\nloop = 0\n[server]\nlisten = unix:" + t / "p.sock" +
+                           "\nstats_interval_s = 0.2\n";
+  write_file(conf, base + "[log]\nlevel = info\n");
+  ChildProcess d("marionetted", {"--config", conf}, t / "daemon.log");
+  ASSERT_TRUE(d.wait_for_log("listening on unix:", 10)) << d.log();
+  write_file(conf, base + "[log]\nlevel = debug\n[server]\nmax_clients = 3\n");
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.wait_for_log("config reloaded", 5)) << d.log();
+  write_file(conf, base + "[server]\nmax_clients = zero\n");
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.wait_for_log("config not reloaded", 5)) << d.log();
+  EXPECT_NE(d.log().find("m.conf:8"), std::string::npos) << "the reason names file and line:\n" << d.log();
+  // Still serving: a client gets the stream.
+  ChildProcess client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "c.jsonl", "--seconds", "0.5"},
+                      t / "c.log");
+  EXPECT_EQ(client.wait(10), 0);
+  EXPECT_NE(read_file(t / "c.jsonl").find("\"type\":\"hello\""), std::string::npos);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(5), 0) << d.log();
+}
+
+TEST_F(Daemon, CheckConfigNamesTheFileLineAndKey) {
+  TempDir t("daemon_check");
+  write_file(t / "bad.conf", "[source]\nuri = replay:/x\n[server]\nmax_clients = 0\n");
+  ChildProcess bad("marionetted", {"--config", t / "bad.conf", "--check-config"}, t / "bad.log");
+  EXPECT_EQ(bad.wait(10), 2);
+  EXPECT_NE(bad.log().find("bad.conf:4"), std::string::npos) << bad.log();
+  EXPECT_NE(bad.log().find("max_clients"), std::string::npos) << bad.log();
+  write_file(t / "good.conf", "[source]\nuri = replay:/x\n");
+  ChildProcess good("marionetted", {"--config", t / "good.conf", "--check-config", "--pipeline.particles=200"},
+                    t / "good.log", t / "good.out");
+  EXPECT_EQ(good.wait(10), 0) << good.log();
+  EXPECT_NE(read_file(t / "good.out").find("config ok"), std::string::npos);
+  ChildProcess typo("marionetted", {"--config", t / "good.conf", "--check-config", "--pipeline.particle=200"},
+                    t / "typo.log");
+  EXPECT_EQ(typo.wait(10), 2);
+  EXPECT_NE(typo.log().find("particle"), std::string::npos) << typo.log();
+}
+
+TEST_F(Daemon, ABadSourceOrACorruptModelFileGetsAReason) {
+  TempDir t("daemon_bad");
+  ChildProcess nosrc("marionetted", {"--source", "replay:" + t / "missing", "--listen", "unix:" + t / "p.sock"},
+                     t / "nosrc.log");
+  EXPECT_EQ(nosrc.wait(10), 1);
+  EXPECT_NE(nosrc.log().find("missing"), std::string::npos) << nosrc.log();
+
+  write_file(t / "model.json", "{\"format\":\"marionette-model\",\"version\":1,\"links\":[{");
+  ChildProcess d("marionetted",
+                 {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / "p.sock", "--model",
+                  t / "model.json", "--source.wait_clients=1"},
+                 t / "daemon.log");
+  ASSERT_TRUE(d.wait_for_log("waiting for 1 client", 10)) << d.log();
+  EXPECT_NE(d.log().find("refused"), std::string::npos) << d.log();
+  ChildProcess client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "c.jsonl"}, t / "c.log");
+  EXPECT_EQ(d.wait(120), 0) << d.log();
+  EXPECT_EQ(client.wait(10), 0);
+  EXPECT_NE(read_file(t / "c.jsonl").find("\"state\":\"calibrating\""), std::string::npos) << "it calibrates instead";
+}
+
+TEST_F(Daemon, SavesTheModelItLearntWhenAClientAsks) {
+  TempDir t("daemon_save");
+  ChildProcess d("marionetted",
+                 {"--source", "replay:" + rec(), "--source.fps=100", "--source.loop=0", "--listen",
+                  "unix:" + t / "p.sock", "--model.save=" + t / "saved.json"},
+                 t / "daemon.log");
+  ASSERT_TRUE(d.wait_for_log("listening on unix:", 10)) << d.log();
+  // Wait for the model: a client that reads until the first pose.
+  ChildProcess first("marionette-client", {"unix:" + t / "p.sock", "--poses", "1", "--quiet"}, t / "f.log");
+  ASSERT_EQ(first.wait(60), 0) << d.log();
+  ChildProcess asker(
+      "marionette-client",
+      {"unix:" + t / "p.sock", "--send", "{\"cmd\":\"save_model\"}", "--out", t / "a.jsonl", "--seconds", "3"},
+      t / "a.log");
+  ASSERT_EQ(asker.wait(10), 0);
+  EXPECT_NE(read_file(t / "a.jsonl").find("{\"type\":\"ack\",\"cmd\":\"save_model\"}"), std::string::npos)
+      << read_file(t / "a.jsonl").substr(0, 2000) << d.log();
+  const RunResult check = run_marionette({"eval", "--gt", rec() + "/gt.json", "--model", t / "saved.json", "--json"});
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(5), 0) << d.log();
+}
+
+}  // namespace
+}  // namespace mn::testing
