@@ -95,3 +95,86 @@ TEST(Pipeline, TheWindowIsNeverShorterThanAcquisitionNeeds) {
 
 }  // namespace
 }  // namespace mn::pipeline
+
+namespace mn::pipeline {
+namespace {
+
+// With acquisition on the worker, frames that arrive meanwhile go into the ring; a full
+// ring drops its oldest (live camera) and counts them, and the window's slots are never
+// touched while the worker reads them.
+TEST(PipelineBackground, FramesArrivingDuringAcquisitionFillTheRingAndItsOverflowIsCounted) {
+  Recorder rec;
+  PipelineConfig cfg;
+  cfg.window_frames = 12;
+  cfg.background_acquisition = true;
+  cfg.ring_frames = 4;
+  Pipeline p(cfg, rec.sink());
+  const std::vector<std::uint8_t> still(64 * 48, 90);
+  for (int f = 0; f < 12; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f));
+  EXPECT_EQ(p.state(), State::kAcquiring);
+  EXPECT_EQ(p.ring_free(), 4);
+  // Whatever the worker's speed, pushing more than the ring holds either drops or, once
+  // the (failing) acquisition is back, starts a new window: never both unaccounted.
+  for (int f = 12; f < 30; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f));
+  p.finish();
+  EXPECT_EQ(p.counters().frames_pushed, 30);
+  EXPECT_EQ(p.state(), State::kCalibrating) << "a window of flat frames gives no model";
+  EXPECT_EQ(p.model(), nullptr);
+}
+
+TEST(PipelineBackground, RecalibratingDuringAcquisitionAbandonsItsResult) {
+  Recorder rec;
+  PipelineConfig cfg;
+  cfg.window_frames = 12;
+  cfg.background_acquisition = true;
+  Pipeline p(cfg, rec.sink());
+  const std::vector<std::uint8_t> still(64 * 48, 90);
+  for (int f = 0; f < 12; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f));
+  ASSERT_EQ(p.state(), State::kAcquiring);
+  p.recalibrate("asked");
+  EXPECT_EQ(p.state(), State::kCalibrating);
+  EXPECT_EQ(p.reason(), "asked");
+  p.finish();  // the abandoned job ends; its answer is not used
+  for (int f = 12; f < 20; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f));
+  EXPECT_EQ(p.state(), State::kCalibrating);
+  int abandoned_reasons = 0;
+  for (const json& l : rec.lines)
+    if (l.value("type", "") == "state" && l.value("reason", "").find("motion") != std::string::npos)
+      ++abandoned_reasons;
+  EXPECT_EQ(abandoned_reasons, 0) << "the abandoned window's failure is not reported";
+}
+
+TEST(PipelineBackground, ASequenceGapIsCountedAsDroppedFrames) {
+  Recorder rec;
+  PipelineConfig cfg;
+  cfg.window_frames = 12;
+  cfg.background_acquisition = true;
+  Pipeline p(cfg, rec.sink());
+  const std::vector<std::uint8_t> still(64 * 48, 90);
+  ASSERT_TRUE(p.push(Grey(still, 64, 48), 0, 0));
+  ASSERT_TRUE(p.push(Grey(still, 64, 48), 5, 5));  // frames 1-4 never came
+  EXPECT_EQ(p.counters().frames_dropped, 4);
+}
+
+TEST(PipelineBackground, TheFrameMemoryComesFromTheGivenArena) {
+  PipelineConfig cfg;
+  cfg.window_frames = 12;
+  cfg.background_acquisition = true;
+  cfg.ring_frames = 6;
+  const std::size_t need = Pipeline::memory_required(cfg, 64, 48);
+  Arena small(need / 2);
+  Recorder rec;
+  Pipeline refused(cfg, rec.sink(), &small);
+  std::string why;
+  EXPECT_FALSE(refused.reserve(64, 48, &why));
+  EXPECT_NE(why.find("arena"), std::string::npos) << why;
+  EXPECT_EQ(small.used(), 0u) << "nothing half-carved";
+  Arena enough(need);
+  Pipeline p(cfg, rec.sink(), &enough);
+  ASSERT_TRUE(p.reserve(64, 48, &why)) << why;
+  EXPECT_LE(enough.used(), need);
+  EXPECT_GT(enough.used(), need * 9 / 10);
+}
+
+}  // namespace
+}  // namespace mn::pipeline
