@@ -206,6 +206,8 @@ struct Daemon {
     cfg.stats_interval_s = next.stats_interval_s;
     cfg.max_clients = next.max_clients;
     cfg.client_queue_kib = next.client_queue_kib;
+    cfg.smooth = next.smooth;
+    mn_tracker_set_smoothing(tracker, cfg.smooth ? 1 : 0);
     cfg.model_save = next.model_save;
     cfg.model_autosave = next.model_autosave;
     set_log_level(cfg.log_level);
@@ -300,6 +302,7 @@ struct Daemon {
     if (cfg.source_wait_clients > 0) {
       log(LogLevel::kInfo, "waiting for %d client(s) before the first frame", cfg.source_wait_clients);
       while (!g_stop && server.stats().clients < cfg.source_wait_clients) {
+        if (g_reload.exchange(false)) reload();  // SIGHUP is answered while waiting, too
         watchdog.ping(monotonic_us());
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
       }

@@ -265,6 +265,9 @@ MN_EXPORT mn_status mn_tracker_save_model(mn_tracker* tracker, const char* path,
  */
 MN_EXPORT mn_status mn_tracker_finish(mn_tracker* tracker);
 
+/* Turns One Euro smoothing of the poses on (nonzero) or off from the next pose on. */
+MN_EXPORT mn_status mn_tracker_set_smoothing(mn_tracker* tracker, int enabled);
+
 /* Drops the model being tracked (it stays saved-able) and starts calibrating again with the next frame. */
 MN_EXPORT mn_status mn_tracker_recalibrate(mn_tracker* tracker);
 

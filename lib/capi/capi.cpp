@@ -10,6 +10,7 @@
 #include <mutex>
 #include <new>
 #include <string>
+#include <vector>
 
 #include "core/arena.h"
 #include "core/message_ring.h"
@@ -331,22 +332,41 @@ mn_status mn_tracker_load_model(mn_tracker* t, const char* path, char* why, size
 
 mn_status mn_tracker_save_model(mn_tracker* t, const char* path, char* why, size_t why_capacity) {
   if (!path) return MN_ERROR_INVALID_ARGUMENT;
-  return guarded(t, [&]() -> mn_status {
+  // The model is copied under the lock and written outside it: the fsyncs of a save take
+  // tens of milliseconds, which frames should not wait for. (The textures are shared,
+  // not copied: a model's textures never change, a new model brings new ones.)
+  mn::Model model;
+  std::vector<cv::Mat> textures;
+  const mn_status got = guarded(t, [&]() -> mn_status {
     const mn::Model* m = t->pipeline->model();
-    if (!m) {
-      copy_reason("no model has been learnt or loaded yet", why, why_capacity);
-      return MN_ERROR_NO_DATA;
-    }
+    if (!m) return MN_ERROR_NO_DATA;
+    model = *m;
+    textures = t->pipeline->textures();
+    return MN_OK;
+  });
+  if (got == MN_ERROR_NO_DATA) copy_reason("no model has been learnt or loaded yet", why, why_capacity);
+  if (got != MN_OK) return got;
+  try {
     std::string error;
-    const mn::Status s = mn::save_model_bundle(path, *m, t->pipeline->textures(), &error);
+    const mn::Status s = mn::save_model_bundle(path, model, textures, &error);
     if (s != mn::Status::kOk) copy_reason(error, why, why_capacity);
     return to_c(s);
-  });
+  } catch (...) {
+    copy_reason(std::string(path) + ": cannot be saved", why, why_capacity);
+    return MN_ERROR_INTERNAL;
+  }
 }
 
 mn_status mn_tracker_finish(mn_tracker* t) {
   return guarded(t, [&]() -> mn_status {
     t->pipeline->finish();
+    return MN_OK;
+  });
+}
+
+mn_status mn_tracker_set_smoothing(mn_tracker* t, int enabled) {
+  return guarded(t, [&]() -> mn_status {
+    t->pipeline->set_smoothing(enabled != 0);
     return MN_OK;
   });
 }

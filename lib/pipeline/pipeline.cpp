@@ -192,8 +192,8 @@ void Pipeline::collect(int frame, std::int64_t t_us) {
 
 void Pipeline::keep_in_ring(int frame, std::int64_t t_us) {
   if (ring_.full()) {
-    if (cfg_.ring_block && tracker_) {
-      track_ring_front();  // make room by tracking the oldest rather than losing it
+    if (tracker_) {
+      track_ring_front();  // catching up: make room by tracking the oldest rather than losing it
     } else {
       ++counters_.frames_dropped;  // a live camera keeps the newest frames
       ring_.pop();

@@ -105,6 +105,9 @@ class Pipeline {
   /// still in the ring, so that every frame pushed has had its pose sent.
   void finish();
 
+  /// One Euro smoothing on or off from the next pose.
+  void set_smoothing(bool enabled) { smoother_.set_enabled(enabled); }
+
   /// Drops the model being tracked and calibrates again from the next frame.
   void recalibrate(const std::string& reason);
 
@@ -120,8 +123,13 @@ class Pipeline {
   const PipelineCounters& counters() const { return counters_; }
   /// The last pose sent (smoothed as sent), or nullptr before the first.
   const track::Pose* latest_pose() const { return counters_.poses > 0 ? &last_pose_ : nullptr; }
-  /// While ACQUIRING, the frames the ring still takes before it drops (or blocks).
-  int ring_free() const { return ring_.capacity() - ring_.size(); }
+  /// While ACQUIRING, the frames the ring still takes before it drops (or blocks); once
+  /// the model is ready (the next push starts catching up, and a full ring is then
+  /// tracked, not dropped) the whole ring.
+  int ring_free() const {
+    if (worker_ && worker_->finished()) return ring_.capacity();
+    return ring_.capacity() - ring_.size();
+  }
   int width() const { return width_; }
   int height() const { return height_; }
 

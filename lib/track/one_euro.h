@@ -24,7 +24,12 @@ namespace mn::track {
 ///   cutoff react late to a start, higher lets the jitter itself raise the cutoff.
 struct OneEuroParams {
   double min_cutoff_hz = 1.0;
-  double beta = 0.007;
+  // Per px/s of joint speed. The paper-era 0.007 (for normalised units) lags a moving
+  // elbow by pixels: on upper-body (300 frames, model from the daemon's own window)
+  // the elbows' Mean(Delta) was 2.23 / 3.21 px with it, 1.13 / 1.67 with 0.05 and
+  // 0.51 / 0.99 with 0.3, against 0.31 / 0.83 unsmoothed (marionette replay --smooth,
+  // then eval). The tracker's own jitter is sub-pixel, so little smoothing is needed.
+  double beta = 0.3;
   double d_cutoff_hz = 1.0;
 };
 
