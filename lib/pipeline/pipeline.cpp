@@ -3,6 +3,7 @@
 #include "pipeline/pipeline.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "core/status.h"
 #include "track/from_textures.h"
@@ -175,6 +176,29 @@ bool Pipeline::push_converted(int frame, std::int64_t t_us, std::string* why) {
   return true;
 }
 
+namespace {
+
+// The calibration exercise needs motion. A coarse look at how much of the picture has
+// changed since the window's first frame (one pixel in 8x8, changed by more than
+// kChangedLevels: 5 sigma of a noisy camera's noise) tells the user to move long before
+// acquisition could say so, and spares an acquisition of a window where nothing moved.
+constexpr int kChangedLevels = 30;
+constexpr double kLittleMotionShare = 0.01;  // below this: ask the user to move
+constexpr double kNoMotionShare = 0.001;     // below this over a whole window: do not acquire
+constexpr const char* kMoveRequest = "raise both arms and move your elbows";
+
+double changed_share(const cv::Mat& a, const cv::Mat& b) {
+  long changed = 0, seen = 0;
+  for (int y = 4; y < a.rows; y += 8) {
+    const std::uint8_t* pa = a.ptr<std::uint8_t>(y);
+    const std::uint8_t* pb = b.ptr<std::uint8_t>(y);
+    for (int x = 4; x < a.cols; x += 8, ++seen) changed += std::abs(int(pa[x]) - int(pb[x])) > kChangedLevels;
+  }
+  return seen ? static_cast<double>(changed) / static_cast<double>(seen) : 0.0;
+}
+
+}  // namespace
+
 void Pipeline::collect(int frame, std::int64_t t_us) {
   // A window is consecutive frames: a gap (a dropped frame) starts it again.
   if (window_count_ > 0 && frame != slots_.window[static_cast<std::size_t>(window_count_ - 1)].frame + 1)
@@ -185,9 +209,16 @@ void Pipeline::collect(int frame, std::int64_t t_us) {
   b.frame = frame;
   b.t_us = t_us;
   const int n = window_count_;
+  window_motion_ = n == 1 ? 0.0 : std::max(window_motion_, changed_share(b.gray, slots_.window.front().gray));
   if (n % 10 == 0 && n < cfg_.window_frames)
-    set_state(State::kCalibrating, static_cast<double>(n) / cfg_.window_frames, "");
-  if (n >= cfg_.window_frames) begin_acquisition();
+    set_state(State::kCalibrating, static_cast<double>(n) / cfg_.window_frames,
+              window_motion_ < kLittleMotionShare ? kMoveRequest : "");
+  if (n < cfg_.window_frames) return;
+  if (window_motion_ < kNoMotionShare) {
+    calibrate_again(std::string("nothing moved: ") + kMoveRequest);
+    return;
+  }
+  begin_acquisition();
 }
 
 void Pipeline::keep_in_ring(int frame, std::int64_t t_us) {

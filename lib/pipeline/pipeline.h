@@ -161,7 +161,8 @@ class Pipeline {
   std::string reason_;
   int width_ = 0, height_ = 0;
   bool hello_sent_ = false;
-  int window_count_ = 0;  // how many window slots hold the window being collected
+  int window_count_ = 0;      // how many window slots hold the window being collected
+  double window_motion_ = 0;  // the largest share of the picture changed since its first frame
   long last_frame_ = -1;
   Model model_;
   bool have_model_ = false;

@@ -36,13 +36,43 @@ FrameView Grey(const std::vector<std::uint8_t>& px, int w, int h) {
   return v;
 }
 
-TEST(Pipeline, AWindowWithoutMotionSaysWhyAndCalibratesAgain) {
+// Frames of fresh noise: everything "moves", yet nothing can be tracked, so a window
+// of them reaches acquisition and fails there.
+std::vector<std::uint8_t> Noise(int w, int h, unsigned seed) {
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w * h));
+  unsigned x = seed * 2654435761u + 1;
+  for (auto& p : px) {
+    x = x * 1664525u + 1013904223u;
+    p = static_cast<std::uint8_t>(x >> 24);
+  }
+  return px;
+}
+
+TEST(Pipeline, AStillWindowAsksTheUserToMoveWithoutAcquiring) {
   Recorder rec;
   PipelineConfig cfg;
   cfg.window_frames = 12;
   Pipeline p(cfg, rec.sink());
   const std::vector<std::uint8_t> still(64 * 48, 90);  // the same flat frame, again and again
   for (int f = 0; f < 30; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f * 33333));
+  int acquiring = 0, nothing_moved = 0, asked_to_move = 0;
+  for (const json& l : rec.lines) {
+    if (l.value("state", "") == "acquiring") ++acquiring;
+    const std::string reason = l.value("reason", "");
+    nothing_moved += reason.rfind("nothing moved", 0) == 0;
+    asked_to_move += reason == "raise both arms and move your elbows";
+  }
+  EXPECT_EQ(acquiring, 0) << "a still window is not worth an acquisition";
+  EXPECT_EQ(nothing_moved, 2) << "30 frames are two full windows of 12";
+  EXPECT_GE(asked_to_move, 2) << "the progress messages ask for motion";
+}
+
+TEST(Pipeline, AWindowThatGivesNoModelSaysWhyAndCalibratesAgain) {
+  Recorder rec;
+  PipelineConfig cfg;
+  cfg.window_frames = 12;
+  Pipeline p(cfg, rec.sink());
+  for (int f = 0; f < 30; ++f) ASSERT_TRUE(p.push(Grey(Noise(64, 48, f), 64, 48), f, f * 33333));
   ASSERT_FALSE(rec.lines.empty());
   EXPECT_EQ(rec.lines[0]["type"], "hello");
   EXPECT_EQ(rec.lines[0]["width"], 64);
@@ -84,11 +114,10 @@ TEST(Pipeline, TheWindowIsNeverShorterThanAcquisitionNeeds) {
   PipelineConfig cfg;
   cfg.window_frames = 3;  // acquisition needs 2 N_F + 1 = 9
   Pipeline p(cfg, rec.sink());
-  const std::vector<std::uint8_t> frame(64 * 48, 90);
-  for (int f = 0; f < 8; ++f) p.push(Grey(frame, 64, 48), f, f);
+  for (int f = 0; f < 8; ++f) p.push(Grey(Noise(64, 48, f), 64, 48), f, f);
   // (value(): reading a missing key through a const json is undefined.)
   for (const json& l : rec.lines) EXPECT_NE(l.value("state", ""), "acquiring") << "acquired from fewer than 9 frames";
-  p.push(Grey(frame, 64, 48), 8, 8);
+  p.push(Grey(Noise(64, 48, 8), 64, 48), 8, 8);
   ASSERT_GE(rec.lines.size(), 2u);
   EXPECT_EQ(rec.lines[rec.lines.size() - 2].value("state", ""), "acquiring");
 }
@@ -109,16 +138,15 @@ TEST(PipelineBackground, FramesArrivingDuringAcquisitionFillTheRingAndItsOverflo
   cfg.background_acquisition = true;
   cfg.ring_frames = 4;
   Pipeline p(cfg, rec.sink());
-  const std::vector<std::uint8_t> still(64 * 48, 90);
-  for (int f = 0; f < 12; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f));
+  for (int f = 0; f < 12; ++f) ASSERT_TRUE(p.push(Grey(Noise(64, 48, f), 64, 48), f, f));
   EXPECT_EQ(p.state(), State::kAcquiring);
   EXPECT_EQ(p.ring_free(), 4);
   // Whatever the worker's speed, pushing more than the ring holds either drops or, once
   // the (failing) acquisition is back, starts a new window: never both unaccounted.
-  for (int f = 12; f < 30; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f));
+  for (int f = 12; f < 30; ++f) ASSERT_TRUE(p.push(Grey(Noise(64, 48, f), 64, 48), f, f));
   p.finish();
   EXPECT_EQ(p.counters().frames_pushed, 30);
-  EXPECT_EQ(p.state(), State::kCalibrating) << "a window of flat frames gives no model";
+  EXPECT_EQ(p.state(), State::kCalibrating) << "a window of noise gives no model";
   EXPECT_EQ(p.model(), nullptr);
 }
 
@@ -128,20 +156,21 @@ TEST(PipelineBackground, RecalibratingDuringAcquisitionAbandonsItsResult) {
   cfg.window_frames = 12;
   cfg.background_acquisition = true;
   Pipeline p(cfg, rec.sink());
-  const std::vector<std::uint8_t> still(64 * 48, 90);
-  for (int f = 0; f < 12; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f));
+  for (int f = 0; f < 12; ++f) ASSERT_TRUE(p.push(Grey(Noise(64, 48, f), 64, 48), f, f));
   ASSERT_EQ(p.state(), State::kAcquiring);
   p.recalibrate("asked");
   EXPECT_EQ(p.state(), State::kCalibrating);
   EXPECT_EQ(p.reason(), "asked");
   p.finish();  // the abandoned job ends; its answer is not used
+  const std::size_t lines_before = rec.lines.size();
+  const std::vector<std::uint8_t> still(64 * 48, 90);
   for (int f = 12; f < 20; ++f) ASSERT_TRUE(p.push(Grey(still, 64, 48), f, f));
   EXPECT_EQ(p.state(), State::kCalibrating);
-  int abandoned_reasons = 0;
-  for (const json& l : rec.lines)
-    if (l.value("type", "") == "state" && l.value("reason", "").find("motion") != std::string::npos)
-      ++abandoned_reasons;
-  EXPECT_EQ(abandoned_reasons, 0) << "the abandoned window's failure is not reported";
+  for (std::size_t i = lines_before; i < rec.lines.size(); ++i) {
+    const std::string reason = rec.lines[i].value("reason", "");
+    EXPECT_TRUE(reason.empty() || reason == "raise both arms and move your elbows")
+        << "the abandoned window's failure is not reported: " << reason;
+  }
 }
 
 TEST(PipelineBackground, ASequenceGapIsCountedAsDroppedFrames) {
