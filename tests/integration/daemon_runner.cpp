@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -16,16 +17,19 @@
 namespace mn::testing {
 
 ChildProcess::ChildProcess(const std::string& program, const std::vector<std::string>& args,
-                           const std::string& log_path, const std::string& stdout_path)
+                           const std::string& log_path, const std::string& stdout_path,
+                           const std::vector<std::string>& env)
     : log_path_(log_path) {
   const std::string exe = std::string(MN_BIN_DIR) + "/" + program;
   std::vector<std::string> all{exe};
   all.insert(all.end(), args.begin(), args.end());
+  std::vector<std::string> vars = env;  // (copied before the fork: the child only calls putenv)
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
   if (pid_ == 0) {
     const int err = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int out = open(stdout_path.empty() ? "/dev/null" : stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    for (std::string& v : vars) putenv(v.data());
     dup2(err, 2);
     dup2(out, 1);
     std::vector<char*> argv;

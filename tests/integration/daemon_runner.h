@@ -15,8 +15,9 @@ class ChildProcess {
  public:
   /// Starts build/bin/PROGRAM with `args`, stdout to `stdout_path` ("" = /dev/null),
   /// stderr to `log_path`.
+  /// `env`: extra KEY=VALUE variables for the child.
   ChildProcess(const std::string& program, const std::vector<std::string>& args, const std::string& log_path,
-               const std::string& stdout_path = "");
+               const std::string& stdout_path = "", const std::vector<std::string>& env = {});
   ~ChildProcess();  // SIGKILLs a child still running
   ChildProcess(const ChildProcess&) = delete;
   ChildProcess& operator=(const ChildProcess&) = delete;

@@ -5,10 +5,18 @@
 //    same frames message for message (only the capture timestamps differ);
 //  - SIGTERM stops it within a second, even while a model is being learnt;
 //  - SIGHUP reloads the config, and a bad one is refused with the running one kept;
-//  - bad config, bad source and a corrupt model file each get a clear reason.
+//  - bad config, bad source and a corrupt model file each get a clear reason;
+//  - systemd hears READY, the watchdog pings from the frame loop, and STOPPING.
+// (A capture that wedges, so that the pings stop, is the V4L2 backend's to show: its
+// scripted fault backend blocks in DQBUF, issue 6. A recording cannot hang on purpose.)
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -198,6 +206,68 @@ TEST_F(Daemon, SavesTheModelItLearntWhenAClientAsks) {
   const RunResult check = run_marionette({"eval", "--gt", rec() + "/gt.json", "--model", t / "saved.json", "--json"});
   EXPECT_EQ(check.exit_code, 0) << check.err;
   d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(5), 0) << d.log();
+}
+
+// systemd's side of Type=notify: a datagram socket the daemon's sd_notify writes to.
+class NotifySocket {
+ public:
+  explicit NotifySocket(const std::string& path) : path_(path) {
+    fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+    bound_ = bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  }
+  ~NotifySocket() {
+    close(fd_);
+    unlink(path_.c_str());
+  }
+  bool bound() const { return bound_; }
+  /// The next notification, or "" after `timeout_ms`.
+  std::string next(int timeout_ms) {
+    pollfd p{fd_, POLLIN, 0};
+    if (poll(&p, 1, timeout_ms) <= 0) return "";
+    char buf[512];
+    const ssize_t n = recv(fd_, buf, sizeof buf, 0);
+    return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  bool bound_ = false;
+};
+
+TEST_F(Daemon, TellsSystemdItIsReadyPingsTheWatchdogFromTheFrameLoopAndSaysItIsStopping) {
+  TempDir t("daemon_notify");
+  NotifySocket notify(t / "notify.sock");
+  ASSERT_TRUE(notify.bound());
+  // A 600 ms watchdog: the daemon pings every 300 ms while frames flow (30 fps, 150 frames: 5 s),
+  // through the calibration window and the acquisition that follows it.
+  ChildProcess d("marionetted", {"--source", "replay:" + rec(), "--listen", "unix:" + t / "p.sock"}, t / "daemon.log",
+                 "", {"NOTIFY_SOCKET=" + t / "notify.sock", "WATCHDOG_USEC=600000"});
+  std::string first = notify.next(10000);
+  EXPECT_NE(first.find("READY=1"), std::string::npos) << first << d.log();
+  int pings = 0;
+  auto last = std::chrono::steady_clock::now();
+  double longest_gap = 0;
+  const auto until = last + std::chrono::seconds(3);
+  while (std::chrono::steady_clock::now() < until) {
+    const std::string m = notify.next(500);
+    if (m.find("WATCHDOG=1") == std::string::npos) continue;
+    const auto now = std::chrono::steady_clock::now();
+    if (pings++ > 0) longest_gap = std::max(longest_gap, std::chrono::duration<double>(now - last).count());
+    last = now;
+  }
+  std::printf("watchdog: %d pings in 3 s, longest gap %.3f s (WatchdogSec 0.6 s)\n", pings, longest_gap);
+  EXPECT_GE(pings, 8) << "about one every 300 ms";
+  EXPECT_LT(longest_gap, 0.6) << "a gap longer than WatchdogSec would have restarted it";
+  d.signal(SIGTERM);
+  bool stopping = false;
+  for (std::string m = notify.next(2000); !m.empty() && !stopping; m = notify.next(2000))
+    stopping = m.find("STOPPING=1") != std::string::npos;
+  EXPECT_TRUE(stopping);
   EXPECT_EQ(d.wait(5), 0) << d.log();
 }
 
