@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/frame_source.h"
+#include "config.h"
 #include "source.h"
 
 namespace mn::daemon {
@@ -108,29 +109,19 @@ class ReplaySource final : public Source {
 }  // namespace
 
 std::unique_ptr<Source> open_source(const SourceOptions& o, std::string* why) {
-  const std::string& uri = o.uri;
-  if (uri.rfind("replay:", 0) == 0) {
-    std::string path = uri.substr(7);
-    bool fast = false;
-    if (path.size() > 5 && path.compare(path.size() - 5, 5, "@fast") == 0) {
-      fast = true;
-      path.resize(path.size() - 5);
-    }
-    if (path.empty()) {
-      *why = uri + ": replay needs a path (replay:DIR or replay:VIDEO, optionally @fast)";
-      return nullptr;
-    }
-    auto s = std::make_unique<ReplaySource>(path, fast, o.loop, o.fps);
-    if (!s->open(why)) return nullptr;
-    return s;
-  }
-  if (uri.rfind("v4l2:", 0) == 0 || uri.rfind("libcamera:", 0) == 0) {
-    *why = uri + ": camera capture (V4L2, libcamera) is not built yet; it comes with the platform issue (6)";
+  if (o.uri.empty()) {
+    *why = "no source: give --source or [source] uri";
     return nullptr;
   }
-  *why = uri.empty() ? std::string("no source: give --source or [source] uri")
-                     : uri + ": unknown source (expected replay:PATH[@fast], v4l2:/dev/videoN or libcamera:ID)";
-  return nullptr;
+  SourceUri uri;
+  if (!parse_source_uri(o.uri, &uri, why)) return nullptr;  // the config's one parser of source URIs
+  if (uri.kind != SourceUri::Kind::kReplay) {
+    *why = o.uri + ": camera capture (V4L2, libcamera) is not built yet; it comes with the platform issue (6)";
+    return nullptr;
+  }
+  auto s = std::make_unique<ReplaySource>(uri.target, uri.fast, o.loop, o.fps);
+  if (!s->open(why)) return nullptr;
+  return s;
 }
 
 }  // namespace mn::daemon
