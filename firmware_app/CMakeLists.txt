@@ -9,6 +9,10 @@ target_include_directories(marionetted_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(marionetted_config PRIVATE PkgConfig::INIH nlohmann_json::nlohmann_json)
 mn_target_defaults(marionetted_config)
 
+if(NOT TARGET marionette_tool_common)
+  message(WARNING "marionetted is not built: its replay source reads recordings with the tools' reader (configure with MARIONETTE_BUILD_TOOLS=ON)")
+  return()
+endif()
 # marionetted itself: the frame loop (daemon.cpp), its sources (replay here: recorded
 # input read by the tools' FrameSource), the pose server and the journald log. It talks
 # to the tracker only through the public C API (libmarionette).

@@ -356,6 +356,17 @@ char* read_line(char* buf, int size, void* stream) {
   return buf;
 }
 
+// A value that says something other than the writer meant, or that would not read back
+// the same from format_config(): the reason, else "".
+std::string misread_value(const std::string& value) {
+  if (value.empty()) return "";
+  if (value[0] == '"' || value[0] == '\'') return "quotes would be part of the value: write it without them";
+  if (value[0] == ';') return "a value cannot start with ';' (written back, it would read as a comment)";
+  if (value[0] == '#' || value.find(" #") != std::string::npos || value.find("\t#") != std::string::npos)
+    return "'#' does not start a comment after a value (';' does): " + quoted(value);
+  return "";
+}
+
 bool handle_key(ParseState* st, const char* section, const char* name, const std::string& value, std::string* why) {
   const std::string where = std::string("[") + section + "] " + name + ": ";
   if (!*section) {
@@ -367,16 +378,8 @@ bool handle_key(ParseState* st, const char* section, const char* name, const std
     *why = where + "unknown key (known: " + known_keys(section) + ")";
     return false;
   }
-  if (!value.empty() && (value[0] == '"' || value[0] == '\'')) {
-    *why = where + "quotes would be part of the value: write it without them";
-    return false;
-  }
-  if (!value.empty() && value[0] == ';') {
-    *why = where + "a value cannot start with ';' (written back, it would read as a comment)";
-    return false;
-  }
-  if (value.find(" #") != std::string::npos || value.find("\t#") != std::string::npos) {
-    *why = where + "'#' does not start a comment after a value (';' does): " + quoted(value);
+  if (const std::string bad = misread_value(value); !bad.empty()) {
+    *why = where + bad;
     return false;
   }
   if (const int first = st->set_on_line[index]) {

@@ -24,6 +24,7 @@ namespace mn::daemon {
 
 namespace {
 constexpr std::size_t kMaxCommandLine = kMaxClientLineBytes;
+constexpr int kReadsPerRound = 16;  // of a client's input buffer (kMaxCommandLine) each
 constexpr std::string_view kTooMany = "{\"type\":\"error\",\"error\":\"too many clients\"}\n";
 
 bool starts_with(const char* line, std::size_t n, std::string_view prefix) {
@@ -270,7 +271,9 @@ void PoseServer::accept_from(const Listener& l) {
 }
 
 void PoseServer::read_from(Client* c) {
-  for (;;) {
+  // A bounded share a poll round (poll reports the rest at once): a client that sends
+  // without pause must not keep this thread from sending everyone else's poses.
+  for (int reads = 0; reads < kReadsPerRound; ++reads) {
     const ssize_t n = recv(c->fd, c->in + c->in_len, sizeof c->in - c->in_len, MSG_DONTWAIT);
     if (n == 0) {
       c->read_closed = true;  // it may still be reading poses

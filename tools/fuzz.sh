@@ -16,8 +16,9 @@ JOBS=${JOBS:-$(nproc)}
 TARGETS=(model_file_fuzz config_fuzz client_command_fuzz)
 declare -A MAX_LEN=([model_file_fuzz]=8192 [config_fuzz]=4096 [client_command_fuzz]=2048)
 
-# Coverage instrumentation for every library the targets link, not only their own files.
-FLAGS="-fsanitize=fuzzer-no-link"
+# Coverage instrumentation for every library the targets link, not only their own files,
+# except nlohmann::json's own code (see the ignore list).
+FLAGS="-fsanitize=fuzzer-no-link -fsanitize-coverage-ignorelist=$PWD/tests/fuzz/coverage_ignorelist.txt"
 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_FLAGS="$FLAGS" -DCMAKE_CXX_FLAGS="$FLAGS" \
   -DMARIONETTE_SANITIZE=ON -DMARIONETTE_LIBFUZZER=ON -DMARIONETTE_BUILD_TOOLS=OFF >/dev/null

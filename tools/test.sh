@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 # README command 2: set everything up and run the whole test suite:
 #   1. the format check (clang-format),
-#   2. the Release build with warnings as errors, and every test (unit, api, integration),
-#   3. the unit and API tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+#   2. the Release build with warnings as errors, and every test (unit, api, fuzz corpus
+#      replays, integration: the CLI and the daemon, the soak included),
+#   3. the unit, API and fuzz-corpus tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${JOBS:-$(nproc)}
@@ -18,7 +19,7 @@ cmake --preset ci
 cmake --build --preset ci -j "$JOBS"
 ctest --preset ci -j "$JOBS"
 
-echo "== unit and api tests under ASan + UBSan"
+echo "== unit, api and fuzz-corpus tests under ASan + UBSan"
 cmake --preset asan
 cmake --build --preset asan -j "$JOBS"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

@@ -11,7 +11,6 @@
 
 #include <turbojpeg.h>
 
-#include <cstring>
 #include <new>
 #include <utility>
 

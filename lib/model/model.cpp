@@ -37,7 +37,9 @@ std::string validate_model(const Model& m) {
     int cur = id;
     for (std::size_t steps = 0; cur != -1; ++steps) {
       if (steps > parent_of.size()) return "link " + std::to_string(id) + ": parent chain has a cycle";
-      cur = parent_of[cur];
+      const auto up = parent_of.find(cur);
+      if (up == parent_of.end()) return "link " + std::to_string(id) + ": ancestor " + std::to_string(cur) + " does not exist";
+      cur = up->second;
     }
   }
   std::set<std::pair<int, int>> seen;

@@ -31,12 +31,17 @@ double number(const json& obj, const char* name, const std::string& where) {
   return v.get<double>();
 }
 
-int integer(const json& obj, const char* name, const std::string& where) {
-  const json& v = field(obj, name, where);
-  if (!v.is_number_integer()) throw FieldError(where + ": field \"" + name + "\" is not an integer");
+// An integer within +-1e9 (a JSON number above INT64_MAX would wrap if read as signed).
+int integer_value(const json& v, const std::string& what) {
+  if (!v.is_number_integer()) throw FieldError(what + " is not an integer");
+  if (v.is_number_unsigned() && v.get<std::uint64_t>() > 1000000000u) throw FieldError(what + " is out of range");
   const auto x = v.get<std::int64_t>();
-  if (x < -1000000000 || x > 1000000000) throw FieldError(where + ": field \"" + name + "\" is out of range");
+  if (x < -1000000000 || x > 1000000000) throw FieldError(what + " is out of range");
   return static_cast<int>(x);
+}
+
+int integer(const json& obj, const char* name, const std::string& where) {
+  return integer_value(field(obj, name, where), where + ": field \"" + name + "\"");
 }
 
 Vec2 pair(const json& obj, const char* name, const std::string& where) {
@@ -53,9 +58,9 @@ ModelLink parse_link(const json& j, std::size_t index) {
   l.parent = integer(j, "parent", where);
   const json& b = field(j, "bbox", where);
   if (!b.is_array() || b.size() != 4) throw FieldError(where + ": field \"bbox\" is not [x, y, w, h]");
-  for (const auto& e : b)
-    if (!e.is_number_integer()) throw FieldError(where + ": field \"bbox\" holds a non-integer");
-  l.bbox = {b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>()};
+  int v[4];
+  for (int i = 0; i < 4; ++i) v[i] = integer_value(b[static_cast<std::size_t>(i)], where + ": field \"bbox\"");
+  l.bbox = {v[0], v[1], v[2], v[3]};
   l.centroid = pair(j, "centroid", where);
   l.area = number(j, "area", where);
   if (auto it = j.find("texture"); it != j.end()) {

@@ -232,6 +232,8 @@ TEST(Config, RefusesWhatInihWouldMisread) {
   EXPECT_EQ(ParseError(kHead + "[server] max_clients = 4\n"), "t.conf:4: text after [server]: 'max_clients = 4'");
   EXPECT_EQ(ParseError(kHead + "[server]\nmax_clients = 4 # four\n"),
             "t.conf:5: [server] max_clients: '#' does not start a comment after a value (';' does): '4 # four'");
+  EXPECT_EQ(ParseError(kHead + "[model]\nsave = # none\n"),
+            "t.conf:5: [model] save: '#' does not start a comment after a value (';' does): '# none'");
   EXPECT_EQ(ParseError(kHead + "[model]\nsave = \"/tmp/m.json\"\n"),
             "t.conf:5: [model] save: quotes would be part of the value: write it without them");
   EXPECT_EQ(ParseError(kHead + "[server]\nmax_clients = 4\nmax_clients = 5\n"),

@@ -74,6 +74,13 @@ TEST(ModelIo, RefusesForeignNewerAndBrokenFiles) {
   std::string no_links = good;
   no_links.replace(no_links.find("\"links\""), 7, "\"linkz\"");
   ExpectRefused(no_links, "missing field \"links\"");
+  // Numbers that would wrap when read as int (found by reading what the fuzzer reached).
+  std::string huge_parent = good;
+  huge_parent.replace(huge_parent.find("\"parent\":-1"), 11, "\"parent\":18446744073709551615");
+  ExpectRefused(huge_parent, "out of range");
+  std::string huge_box = good;
+  huge_box.replace(huge_box.find("\"bbox\":[") + 8, 1, "4294967296");
+  ExpectRefused(huge_box, "out of range");
 }
 
 TEST(ModelIo, RefusesInconsistentTrees) {
@@ -90,6 +97,9 @@ TEST(ModelIo, RefusesInconsistentTrees) {
   m = TwoLinkModel();
   m.links[1].id = 0;
   EXPECT_NE(validate_model(m).find("duplicate"), std::string::npos);
+  m = TwoLinkModel();  // 1's parent is 0, whose parent 7 is missing: said as such, not as a cycle
+  m.links[0].parent = 7;
+  EXPECT_NE(validate_model(m).find("does not exist"), std::string::npos) << validate_model(m);
   m = TwoLinkModel();
   m.links[0].texture = "../../etc/passwd";
   Model out;
