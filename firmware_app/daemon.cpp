@@ -233,6 +233,34 @@ struct Daemon {
       server.broadcast(stats_line, static_cast<std::size_t>(n));
   }
 
+  Watchdog watchdog;
+
+  bool learning() {
+    mn_status_info st{};
+    st.struct_size = sizeof st;
+    return mn_tracker_status(tracker, &st) == MN_OK && st.learning;
+  }
+
+  // What the frame loop does between frames, and while it waits: SIGHUP, the watchdog,
+  // the clients' commands (run here, on this one thread, so that a save never races a
+  // reload or another save, and the pose server's thread never waits for the tracker),
+  // and the autosave of a model that just arrived.
+  void service() {
+    if (g_reload.exchange(false)) reload();
+    watchdog.ping(monotonic_us());
+    PendingCommand pc;
+    while (server.next_command(&pc)) server.reply(pc.client, on_command(pc.command));
+    if (model_arrived.exchange(false) && cfg.model_autosave) save_model("autosave of a new model");
+  }
+
+  template <typename Condition>
+  void wait_while(Condition busy) {
+    while (!g_stop && busy()) {
+      service();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+
   int run() {
     std::string why;
     SourceOptions so;
@@ -277,8 +305,7 @@ struct Daemon {
     opt.max_clients = cfg.max_clients;
     opt.queue_bytes = static_cast<std::size_t>(cfg.client_queue_kib) * 1024;
     opt.socket_mode = cfg.socket_mode;
-    if (!server.start(
-            opt, [this](ClientCommand c) { return on_command(c); }, &why)) {
+    if (!server.start(opt, &why)) {
       log(LogLevel::kErr, "cannot listen: %s", why.c_str());
       return 1;
     }
@@ -296,16 +323,11 @@ struct Daemon {
       }
     }
     sd_notify(0, "READY=1");
-    Watchdog watchdog;
 
     // A recording can wait for its audience, so that a client sees every frame's pose.
     if (cfg.source_wait_clients > 0) {
       log(LogLevel::kInfo, "waiting for %d client(s) before the first frame", cfg.source_wait_clients);
-      while (!g_stop && server.stats().clients < cfg.source_wait_clients) {
-        if (g_reload.exchange(false)) reload();  // SIGHUP is answered while waiting, too
-        watchdog.ping(monotonic_us());
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      }
+      wait_while([&] { return server.stats().clients < cfg.source_wait_clients; });
     }
 
     StatsWindow window;
@@ -315,9 +337,8 @@ struct Daemon {
     long bad_frames = 0;
     CapturedFrame cf;
     while (!g_stop) {
-      if (g_reload.exchange(false)) reload();
+      service();
       const std::int64_t now = monotonic_us();
-      watchdog.ping(now);
       if (cfg.stats_interval_s > 0 && now - window.start_us >= static_cast<std::int64_t>(cfg.stats_interval_s * 1e6)) {
         send_stats(window, now);
         window = StatsWindow{};
@@ -327,20 +348,22 @@ struct Daemon {
       if (next == Source::Next::kEnd) {
         if (!why.empty()) log(LogLevel::kWarning, "the recording stopped early: %s", why.c_str());
         log(LogLevel::kNotice, "the recording ended");
-        mn_tracker_finish(tracker);  // every frame read gets its pose before the stream closes
+        // Every frame read gets its pose before the stream closes: wait for a model being
+        // learnt here (answering signals, commands and the watchdog), then catch up.
+        wait_while([&] { return learning(); });
+        if (!g_stop) mn_tracker_finish(tracker);
+        service();  // (autosaves a model learnt at the very end)
         break;
       }
       if (next == Source::Next::kRetry) continue;
       if (source->lossless()) {
         // A recording @fast waits for the tracker instead of letting its ring drop frames;
         // waiting here, not inside the push, keeps SIGTERM and the watchdog answered.
-        mn_status_info st{};
-        st.struct_size = sizeof st;
-        while (!g_stop && mn_tracker_status(tracker, &st) == MN_OK && st.state == MN_STATE_ACQUIRING &&
-               st.ring_free == 0) {
-          watchdog.ping(monotonic_us());
-          std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        }
+        wait_while([&] {
+          mn_status_info st{};
+          st.struct_size = sizeof st;
+          return mn_tracker_status(tracker, &st) == MN_OK && st.state == MN_STATE_ACQUIRING && st.ring_free == 0;
+        });
         if (g_stop) break;
       }
       mn_frame f{};
@@ -363,7 +386,6 @@ struct Daemon {
       }
       window.add(static_cast<double>(monotonic_us() - cf.timestamp_us) / 1000.0);
       ++frames_taken;
-      if (model_arrived.exchange(false) && cfg.model_autosave) save_model("autosave of a new model");
     }
     const double loop_s = static_cast<double>(monotonic_us() - loop_start_us) / 1e6;
     sd_notify(0, "STOPPING=1");

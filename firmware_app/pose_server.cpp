@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// The pose server (see pose_server.h). Locking: `mu_` guards the client list and every
-// client's send queue; the server thread reads from sockets and runs commands without
-// it, because a command calls into the tracker, whose lock the frame loop holds while
-// it broadcasts (taking both in the other order would deadlock).
+// The pose server (see pose_server.h). Locking: `mu_` guards the client list, every
+// client's send queue and the command queue. Only the server thread changes the client
+// list, so it reads the list without the lock; the frame loop's broadcast() only takes
+// `mu_` to copy bytes, never anything else.
 #include "pose_server.h"
 
 #include <arpa/inet.h>
@@ -24,7 +24,9 @@ namespace mn::daemon {
 
 namespace {
 constexpr std::size_t kMaxCommandLine = kMaxClientLineBytes;
-constexpr int kReadsPerRound = 16;  // of a client's input buffer (kMaxCommandLine) each
+constexpr std::size_t kMaxPendingCommands = 16;  // beyond: "busy", not an unbounded queue
+constexpr int kAcceptPauseMs = 200;              // after accept4 fails (no fds left): let poll rest
+constexpr int kReadsPerRound = 16;               // of a client's input buffer (kMaxCommandLine) each
 constexpr std::string_view kTooMany = "{\"type\":\"error\",\"error\":\"too many clients\"}\n";
 
 bool starts_with(const char* line, std::size_t n, std::string_view prefix) {
@@ -37,12 +39,13 @@ std::string errno_text() { return std::strerror(errno); }
 struct PoseServer::Client {
   int fd = -1;
   bool is_unix = false, may_command = false;
-  bool read_closed = false;  // the peer shut its side: it can still read
-  bool dead = false;         // a send failed: close it
+  std::uint64_t id = 0;
+  bool read_closed = false;       // the peer shut its side: it can still read
+  std::atomic<bool> dead{false};  // a send or read failed: close it (drain() reads it too)
   std::string peer;
-  std::vector<char> storage;  // the send queue's bytes
+  std::unique_ptr<char[]> storage;  // the send queue's bytes (not zeroed: pages are touched as used)
   MessageRing queue;
-  std::vector<char> inflight;  // the message being sent, once it left the queue
+  std::unique_ptr<char[]> inflight;  // the message being sent, once it left the queue
   std::size_t inflight_off = 0, inflight_len = 0;
   char in[kMaxCommandLine];
   std::size_t in_len = 0;
@@ -60,9 +63,8 @@ PoseServer::PoseServer() {
 
 PoseServer::~PoseServer() { stop(); }
 
-bool PoseServer::start(const ServerOptions& options, CommandHandler handler, std::string* why) {
+bool PoseServer::start(const ServerOptions& options, std::string* why) {
   options_ = options;
-  handler_ = std::move(handler);
   wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (wake_fd_ < 0) {
     *why = "eventfd: " + errno_text();
@@ -228,10 +230,37 @@ void PoseServer::drain(int timeout_ms) {
   }
 }
 
-void PoseServer::accept_from(const Listener& l) {
+bool PoseServer::next_command(PendingCommand* out) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (commands_.empty()) return false;
+  *out = commands_.front();
+  commands_.pop_front();
+  return true;
+}
+
+void PoseServer::reply(std::uint64_t client, const std::string& line) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& c : clients_)
+      if (c->id == client) c->queue.push(line.data(), line.size());
+  }
+  wake();
+}
+
+void PoseServer::accept_from(Listener& l) {
   for (;;) {
     const int fd = accept4(l.fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-    if (fd < 0) return;  // EAGAIN: no more waiting; anything else: the next poll retries
+    if (fd < 0) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR && errno != ECONNABORTED) {
+        // Out of fds (EMFILE, ENFILE) or memory: the listener stays readable, so poll
+        // would spin. Rest it a while and say so once.
+        if (!l.resting) log(LogLevel::kWarning, "%s: cannot accept a client: %s", l.text.c_str(), errno_text().c_str());
+        l.resting = true;
+        l.rest_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(kAcceptPauseMs);
+      }
+      return;
+    }
+    l.resting = false;
     std::size_t queue_bytes;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -246,7 +275,16 @@ void PoseServer::accept_from(const Listener& l) {
       }
       queue_bytes = options_.queue_bytes;
     }
-    auto c = std::make_unique<Client>();
+    std::unique_ptr<Client> c;
+    try {
+      c = std::make_unique<Client>();
+      c->storage.reset(new char[queue_bytes]);
+      c->inflight.reset(new char[queue_bytes]);
+    } catch (const std::bad_alloc&) {
+      log(LogLevel::kWarning, "%s: no memory for another client's queue", l.text.c_str());
+      close(fd);
+      continue;
+    }
     c->fd = fd;
     c->is_unix = l.is_unix;
     c->peer = l.text;
@@ -258,10 +296,9 @@ void PoseServer::accept_from(const Listener& l) {
         c->peer += " (pid " + std::to_string(cred.pid) + ", uid " + std::to_string(cred.uid) + ")";
       }
     }
-    c->storage.assign(queue_bytes, '\0');
-    c->inflight.assign(queue_bytes, '\0');
-    c->queue.attach(c->storage.data(), c->storage.size());
+    c->queue.attach(c->storage.get(), queue_bytes);
     std::lock_guard<std::mutex> lock(mu_);
+    c->id = next_client_id_++;
     for (const std::string* g : {&hello_, &model_, &state_})
       if (!g->empty()) c->queue.push(g->data(), g->size());
     ++stats_.accepted;
@@ -295,24 +332,27 @@ void PoseServer::read_from(Client* c) {
       }
       if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
       if (line.empty()) continue;
-      std::string reply;
-      if (!c->is_unix) {
-        reply = error_message("commands are taken only on the Unix socket");
-      } else if (!c->may_command) {
-        reply = error_message("not permitted: commands need the daemon's user or group");
+      std::string error;
+      ClientCommand cmd = ClientCommand::kInvalid;
+      if (!c->is_unix)
+        error = "commands are taken only on the Unix socket";
+      else if (!c->may_command)
+        error = "not permitted: commands need the daemon's user or group";
+      else
+        cmd = parse_client_command(line, &error);
+      std::lock_guard<std::mutex> lock(mu_);
+      if (cmd != ClientCommand::kInvalid && commands_.size() >= kMaxPendingCommands) {
+        cmd = ClientCommand::kInvalid;
+        error = "busy: too many commands waiting; try again";
+      }
+      if (cmd == ClientCommand::kInvalid) {
+        ++stats_.bad_lines;
+        const std::string reply = error_message(error);
+        c->queue.push(reply.data(), reply.size());
       } else {
-        std::string error;
-        const ClientCommand cmd = parse_client_command(line, &error);
-        reply = cmd == ClientCommand::kInvalid ? error_message(error) : handler_(cmd);
+        ++stats_.commands;
+        commands_.push_back({c->id, cmd});  // the frame loop runs it and replies
       }
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        if (reply.find("\"type\":\"error\"") != std::string::npos)
-          ++stats_.bad_lines;
-        else
-          ++stats_.commands;
-      }
-      queue_to(c, reply);
     }
     std::memmove(c->in, c->in + start, c->in_len - start);
     c->in_len -= start;
@@ -330,7 +370,7 @@ void PoseServer::read_from(Client* c) {
 void PoseServer::flush(Client* c) {
   while (!c->dead) {
     if (c->inflight_off < c->inflight_len) {
-      const ssize_t n = send(c->fd, c->inflight.data() + c->inflight_off, c->inflight_len - c->inflight_off,
+      const ssize_t n = send(c->fd, c->inflight.get() + c->inflight_off, c->inflight_len - c->inflight_off,
                              MSG_NOSIGNAL | MSG_DONTWAIT);
       if (n < 0) {
         if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) c->dead = true;
@@ -342,7 +382,7 @@ void PoseServer::flush(Client* c) {
     if (c->queue.empty()) return;
     c->inflight_len = c->queue.front_length();
     c->inflight_off = 0;
-    c->queue.pop(c->inflight.data());
+    c->queue.pop(c->inflight.get());
   }
 }
 
@@ -362,7 +402,11 @@ void PoseServer::loop() {
     fds.clear();
     polled.clear();
     fds.push_back({wake_fd_, POLLIN, 0});
-    for (const Listener& l : listeners_) fds.push_back({l.fd, POLLIN, 0});
+    const auto now = std::chrono::steady_clock::now();
+    for (Listener& l : listeners_) {
+      if (l.resting && now >= l.rest_until) l.resting = false;
+      fds.push_back({l.fd, static_cast<short>(l.resting ? 0 : POLLIN), 0});
+    }
     {
       std::lock_guard<std::mutex> lock(mu_);
       for (auto& c : clients_) {
@@ -372,7 +416,7 @@ void PoseServer::loop() {
         polled.push_back(c.get());
       }
     }
-    if (poll(fds.data(), fds.size(), 200) < 0 && errno != EINTR) {
+    if (poll(fds.data(), fds.size(), 100) < 0 && errno != EINTR) {
       log(LogLevel::kErr, "pose server: poll: %s", errno_text().c_str());
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       continue;

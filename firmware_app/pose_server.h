@@ -10,11 +10,17 @@
 // - Beyond max_clients a client is told so and closed.
 // - Commands (client_command.h) are taken only on the Unix socket and only from a peer
 //   of the daemon's own user or group (SO_PEERCRED); anything else, and anything
-//   malformed or over-long, gets an `error` line and the daemon carries on.
+//   malformed or over-long, gets an `error` line and the daemon carries on. Commands
+//   are not run here: they wait in a short queue for the frame loop (next_command()),
+//   which runs them between frames and answers with reply(), so a save's fsyncs or a
+//   tracker that is busy never keep this thread from sending poses.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstddef>
+#include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -42,11 +48,14 @@ struct ServerStats {
   long commands = 0, bad_lines = 0;
 };
 
+/// A command waiting for the frame loop, with the client to answer.
+struct PendingCommand {
+  std::uint64_t client = 0;
+  ClientCommand command = ClientCommand::kInvalid;
+};
+
 class PoseServer {
  public:
-  /// Runs a command from a client on the server's thread; returns the reply line.
-  using CommandHandler = std::function<std::string(ClientCommand)>;
-
   PoseServer();
   ~PoseServer();
   PoseServer(const PoseServer&) = delete;
@@ -54,7 +63,7 @@ class PoseServer {
 
   /// Binds every address (a stale Unix socket file is replaced), then serves on a thread
   /// of its own. False with the reason naming the address when one cannot be bound.
-  bool start(const ServerOptions& options, CommandHandler handler, std::string* why);
+  bool start(const ServerOptions& options, std::string* why);
   /// Stops serving: closes every socket, removes the Unix socket files. Idempotent.
   void stop();
 
@@ -62,6 +71,10 @@ class PoseServer {
   /// loop: copies bytes and wakes the server, never blocks on a socket, never allocates
   /// (hello, model and state lines are also kept, for clients still to come).
   void broadcast(const char* line, std::size_t length);
+  /// The oldest command waiting, if any (for the frame loop).
+  bool next_command(PendingCommand* out);
+  /// Queues `line` for that client only; nothing when it has gone meanwhile.
+  void reply(std::uint64_t client, const std::string& line);
   /// Waits up to `timeout_ms` for every client's queue to be sent (at shutdown).
   void drain(int timeout_ms);
 
@@ -76,11 +89,13 @@ class PoseServer {
   struct Listener {
     int fd = -1;
     bool is_unix = false;
+    bool resting = false;  // accept4 failed for want of fds: not polled until rest_until
+    std::chrono::steady_clock::time_point rest_until;
     std::string path;  // unix socket file, removed at stop
     std::string text;
   };
   void loop();
-  void accept_from(const Listener& l);
+  void accept_from(Listener& l);
   void read_from(Client* c);
   void flush(Client* c);
   void close_client(std::size_t index);
@@ -88,7 +103,8 @@ class PoseServer {
   void wake();
 
   ServerOptions options_;
-  CommandHandler handler_;
+  std::deque<PendingCommand> commands_;  // bounded: kMaxPendingCommands
+  std::uint64_t next_client_id_ = 1;
   std::vector<Listener> listeners_;
   std::vector<std::unique_ptr<Client>> clients_;
   std::string hello_, model_, state_;  // the greeting for a new client

@@ -2,7 +2,9 @@
 // The `replay:PATH[@fast]` source: a recording (frames directory or video, read by the
 // tools' FrameSource) played as if it were the camera. Paced, each frame is due at
 // start + n / fps and is stamped with the monotonic time it was delivered, as a camera
-// stamps its buffers; @fast delivers each as soon as the tracker has taken the last.
+// stamps its buffers, and frames the tracker was too slow for are skipped, as a camera
+// drops them (a gap in the sequence); @fast delivers each as soon as the tracker has
+// taken the last, and drops none.
 // With a loop count the recording starts over, the sequence numbers running on.
 #include <time.h>
 
@@ -53,11 +55,21 @@ class ReplaySource final : public Source {
       if (!fast_) {
         // Paced: wait for the frame's due time, in steps short enough for the frame loop.
         if (sequence_ == 0) start_us_ = monotonic_us();
-        const std::int64_t due = start_us_ + static_cast<std::int64_t>(static_cast<double>(sequence_) * 1e6 / fps_);
-        const std::int64_t wait = due - monotonic_us();
+        const double period_us = 1e6 / fps_;
+        const std::int64_t due = start_us_ + static_cast<std::int64_t>(static_cast<double>(sequence_) * period_us);
+        std::int64_t wait = due - monotonic_us();
         if (wait > 0) {
           std::this_thread::sleep_for(std::chrono::microseconds(std::min<std::int64_t>(wait, 100000)));
           if (due - monotonic_us() > 0) return Next::kRetry;
+        } else if (-wait > static_cast<std::int64_t>(period_us)) {
+          // Behind by more than a frame: a camera would have overwritten the frames the
+          // tracker was too slow for. Skip them too (the sequence gap shows the drops).
+          while (-wait > static_cast<std::int64_t>(period_us)) {
+            have_pending_ = false;
+            ++sequence_;
+            if (!advance()) return Next::kEnd;
+            wait += static_cast<std::int64_t>(period_us);
+          }
         }
       }
       current_ = pending_;  // shares pixels; pending_ gets a new buffer on the next read

@@ -103,7 +103,7 @@ typedef struct mn_config {
   int window_frames;          /* the calibration window, frames (default 60; at least 9) */
   int ring_frames;            /* frames kept while the model is being learnt (default 90) */
   mn_ring_policy ring_policy; /* default MN_RING_DROP_OLDEST */
-  int catch_up_per_frame;     /* ring frames tracked per pushed frame when catching up (default 3) */
+  int catch_up_per_frame;     /* catching up, the ring drains by this many frames a push (default 3, >= 1) */
   int particles;              /* particle filter size (default 160) */
   int recalibrate_after_lost; /* frames LOST before calibrating again (default 90; 0 = never) */
   int smooth;                 /* nonzero: One Euro smoothing of the poses (default 1) */
@@ -128,7 +128,8 @@ MN_EXPORT mn_status mn_memory_required(const mn_config* config, size_t* bytes);
  */
 MN_EXPORT mn_status mn_tracker_create(const mn_config* config, void* arena, size_t arena_bytes, mn_tracker** out);
 
-/* Stops the worker (waiting for a model being learnt to finish) and frees the tracker. NULL is fine. */
+/* Cancels a model being learnt (it stops at its next stage, well under a second), stops the
+ * worker and frees the tracker. NULL is fine. */
 MN_EXPORT void mn_tracker_destroy(mn_tracker* tracker);
 
 typedef enum mn_pixel_format {
@@ -150,18 +151,21 @@ typedef struct mn_frame {
   ptrdiff_t stride_bytes;    /* bytes per row of plane 0 */
   const uint8_t* uv_data;    /* NV12's UV plane, or NULL when it follows plane 0 */
   ptrdiff_t uv_stride_bytes; /* its bytes per row */
-  int64_t sequence;          /* the capture's frame number (a gap is a dropped frame) */
+  int64_t sequence;          /* the capture's frame number: one more each frame (a gap counts as dropped
+                                frames and restarts a calibration window); one that does not grow is
+                                refused (MN_ERROR_INVALID_ARGUMENT). Below 2^31. */
   int64_t timestamp_us;      /* capture time, CLOCK_MONOTONIC, microseconds */
 } mn_frame;
 
 /*
  * Pushes one frame. Returns MN_ERROR_TRUNCATED_FRAME, MN_ERROR_SIZE_MISMATCH,
- * MN_ERROR_UNSUPPORTED_FORMAT or MN_ERROR_CORRUPT_DATA (an undecodable MJPEG) for a
- * frame it cannot take: the tracker's state is then unchanged and it goes on with the
- * next. Usually returns within a frame's tracking time; while catching up after a new
- * model, it also tracks up to catch_up_per_frame frames from the ring. With
- * MN_RING_BLOCK it waits while the ring is full. The message callback, if any, runs
- * inside this call.
+ * MN_ERROR_UNSUPPORTED_FORMAT, MN_ERROR_CORRUPT_DATA (an undecodable MJPEG) or
+ * MN_ERROR_INVALID_ARGUMENT (NULL data, a bad stride, a sequence that does not grow)
+ * for a frame it cannot take: the tracker's state is then unchanged and it goes on
+ * with the next. Usually returns within a frame's tracking time; while catching up
+ * after a new model, it also tracks catch_up_per_frame more frames from the ring. With
+ * MN_RING_BLOCK it waits while the ring is full, without holding the tracker (other
+ * calls go on meanwhile). The message callback, if any, runs inside this call.
  */
 MN_EXPORT mn_status mn_tracker_push_frame(mn_tracker* tracker, const mn_frame* frame);
 
@@ -185,6 +189,8 @@ typedef struct mn_status_info {
   size_t arena_used;        /* of which in use */
   int ring_free;            /* ACQUIRING: frames the ring still takes before ring_policy applies
                                (a recording can wait while this is 0, instead of blocking in push) */
+  int learning;             /* nonzero while a model is being learnt on the worker (ACQUIRING ends at
+                               the first push after it is done) */
 } mn_status_info;
 
 /* The tracker's current state and counters. Never blocks for long (a push in progress). */
@@ -252,16 +258,19 @@ MN_EXPORT mn_status mn_tracker_load_model(mn_tracker* tracker, const char* path,
 
 /*
  * Saves the current model (model.json at `path`, textures beside it), each file
- * written atomically (temporary file, fsync, rename), textures first, so that a crash
- * never leaves a model naming a missing texture. MN_ERROR_NO_DATA when there is no
- * model yet; MN_ERROR_IO with the reason in `why`.
+ * written atomically (a temporary file of its own, fsync, rename), textures first, so
+ * that a crash never leaves a model naming a missing texture. Frames keep flowing
+ * meanwhile (the model is copied, then written); saves from several threads take
+ * turns. MN_ERROR_NO_DATA when there is no model yet; MN_ERROR_IO (or
+ * MN_ERROR_INVALID_ARGUMENT for a model it cannot write) with the reason in `why`.
  */
 MN_EXPORT mn_status mn_tracker_save_model(mn_tracker* tracker, const char* path, char* why, size_t why_capacity);
 
 /*
- * For the end of a recording: waits for a model being learnt, then tracks every frame
- * still waiting in the ring, so that each frame pushed gets its pose (messages go out
- * as in a push). Blocks for up to an acquisition's time plus the ring's tracking time.
+ * For the end of a recording: waits for a model being learnt (without holding the
+ * tracker), then tracks every frame still waiting in the ring, so that each frame
+ * pushed gets its pose (messages go out as in a push). Blocks for up to an
+ * acquisition's time plus the ring's tracking time.
  */
 MN_EXPORT mn_status mn_tracker_finish(mn_tracker* tracker);
 

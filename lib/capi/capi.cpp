@@ -5,11 +5,13 @@
 #include "marionette/marionette.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <exception>
 #include <mutex>
 #include <new>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/arena.h"
@@ -69,6 +71,7 @@ void copy_reason(const std::string& text, char* out, std::size_t capacity) {
 
 struct mn_tracker {
   std::mutex mu;
+  std::mutex save_mu;  // one save at a time: two of one model path would mix their files
   mn_config config{};
   std::unique_ptr<mn::Arena> arena;
   mn::MessageRing queue;
@@ -103,6 +106,25 @@ mn_status guarded(mn_tracker* t, F&& body) {
 
 }  // namespace
 
+namespace {
+
+// Waits, without holding the handle (so that status, messages, recalibrate go on),
+// while `busy` says so.
+template <typename F>
+mn_status wait_unlocked(mn_tracker* t, F&& busy) {
+  for (;;) {
+    bool wait = false;
+    const mn_status s = guarded(t, [&]() -> mn_status {
+      wait = busy(*t->pipeline);
+      return MN_OK;
+    });
+    if (s != MN_OK || !wait) return s;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+}  // namespace
+
 extern "C" {
 
 const char* mn_status_str(mn_status status) {
@@ -116,13 +138,9 @@ const char* mn_version(int* api_version) {
 }
 
 const char* mn_state_str(mn_state state) {
-  switch (state) {
-    case MN_STATE_CALIBRATING: return "calibrating";
-    case MN_STATE_ACQUIRING: return "acquiring";
-    case MN_STATE_TRACKING: return "tracking";
-    case MN_STATE_LOST: return "lost";
-  }
-  return "unknown";
+  static_assert(MN_STATE_LOST == static_cast<int>(mn::pipeline::State::kLost), "mn_state and State match 1:1");
+  if (state < MN_STATE_CALIBRATING || state > MN_STATE_LOST) return "unknown";
+  return mn::pipeline::state_str(static_cast<mn::pipeline::State>(state));
 }
 
 void mn_config_init(mn_config* c) {
@@ -195,11 +213,17 @@ void mn_tracker_destroy(mn_tracker* t) {
 
 mn_status mn_tracker_push_frame(mn_tracker* t, const mn_frame* f) {
   if (!f || f->struct_size < sizeof(mn_frame)) return f ? MN_ERROR_VERSION_MISMATCH : MN_ERROR_INVALID_ARGUMENT;
+  if (t && t->config.ring_policy == MN_RING_BLOCK) {
+    const mn_status s = wait_unlocked(t, [](const mn::pipeline::Pipeline& p) {
+      return p.state() == mn::pipeline::State::kAcquiring && p.ring_free() == 0;
+    });
+    if (s != MN_OK) return s;
+  }
   return guarded(t, [&]() -> mn_status {
     mn::pipeline::Pipeline& p = *t->pipeline;
     const int frame = static_cast<int>(f->sequence);
     if (f->width != t->config.width || f->height != t->config.height) {
-      p.note_rejected();
+      p.note_rejected(mn::Status::kSizeMismatch, frame);
       return MN_ERROR_SIZE_MISMATCH;
     }
     if (f->format == MN_PIXEL_MJPEG) {
@@ -210,14 +234,14 @@ mn_status mn_tracker_push_frame(mn_tracker* t, const mn_frame* f) {
           f->data, f->size_bytes, mn::GrayView(g.data, g.cols, g.rows, 1, static_cast<std::ptrdiff_t>(g.step)),
           mn::RgbView(c.data, c.cols, c.rows, 3, static_cast<std::ptrdiff_t>(c.step)), nullptr);
       if (s != mn::Status::kOk) {
-        p.note_rejected();
+        p.note_rejected(s, frame);
         return to_c(s);
       }
       p.push_converted(frame, f->timestamp_us);
       return MN_OK;
     }
     if (static_cast<int>(f->format) < 0 || f->format > MN_PIXEL_BGR24) {
-      p.note_rejected(mn::Status::kUnsupportedFormat);
+      p.note_rejected(mn::Status::kUnsupportedFormat, frame);
       return MN_ERROR_UNSUPPORTED_FORMAT;
     }
     mn::FrameView v;
@@ -254,6 +278,7 @@ mn_status mn_tracker_status(mn_tracker* t, mn_status_info* out) {
     out->arena_bytes = t->arena->capacity();
     out->arena_used = t->arena->used();
     out->ring_free = p.ring_free();
+    out->learning = p.learning() ? 1 : 0;
     return MN_OK;
   });
 }
@@ -347,6 +372,7 @@ mn_status mn_tracker_save_model(mn_tracker* t, const char* path, char* why, size
   if (got == MN_ERROR_NO_DATA) copy_reason("no model has been learnt or loaded yet", why, why_capacity);
   if (got != MN_OK) return got;
   try {
+    std::lock_guard<std::mutex> one_save(t->save_mu);
     std::string error;
     const mn::Status s = mn::save_model_bundle(path, model, textures, &error);
     if (s != mn::Status::kOk) copy_reason(error, why, why_capacity);
@@ -358,6 +384,8 @@ mn_status mn_tracker_save_model(mn_tracker* t, const char* path, char* why, size
 }
 
 mn_status mn_tracker_finish(mn_tracker* t) {
+  if (const mn_status s = wait_unlocked(t, [](const mn::pipeline::Pipeline& p) { return p.learning(); }); s != MN_OK)
+    return s;
   return guarded(t, [&]() -> mn_status {
     t->pipeline->finish();
     return MN_OK;

@@ -63,14 +63,17 @@ Status write_file_atomic(const std::string& path, const std::string& text, std::
 }
 
 Status write_file_atomic(const std::string& path, const void* data, std::size_t size, std::string* error) {
-  const std::string tmp = path + ".tmp";
+  // A temporary name of its own (mkstemp), so that two saves of one file at once each
+  // rename a whole file of theirs, never one the other is still writing.
+  std::string tmp = path + ".tmp.XXXXXX";
+  const int fd = ::mkostemp(tmp.data(), O_CLOEXEC);
   auto fail = [&](const char* what) {
     if (error) *error = path + ": " + what + " (" + std::strerror(errno) + ")";
-    ::unlink(tmp.c_str());
+    if (fd >= 0) ::unlink(tmp.c_str());
     return Status::kIoError;
   };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return fail("cannot create temporary file");
+  ::fchmod(fd, 0644);  // mkstemp makes it 0600; a model is for others to read too
   const auto* bytes = static_cast<const char*>(data);
   std::size_t off = 0;
   while (off < size) {
@@ -86,7 +89,7 @@ Status write_file_atomic(const std::string& path, const void* data, std::size_t 
     ::close(fd);
     return fail("fsync failed");
   }
-  if (::close(fd) != 0) return fail("close failed");
+  if (::close(fd) != 0) return fail("close failed");  // (fail() unlinks tmp: fd is only a flag there)
   if (::rename(tmp.c_str(), path.c_str()) != 0) return fail("rename failed");
   return Status::kOk;
 }

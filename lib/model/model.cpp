@@ -38,7 +38,8 @@ std::string validate_model(const Model& m) {
     for (std::size_t steps = 0; cur != -1; ++steps) {
       if (steps > parent_of.size()) return "link " + std::to_string(id) + ": parent chain has a cycle";
       const auto up = parent_of.find(cur);
-      if (up == parent_of.end()) return "link " + std::to_string(id) + ": ancestor " + std::to_string(cur) + " does not exist";
+      if (up == parent_of.end())
+        return "link " + std::to_string(id) + ": ancestor " + std::to_string(cur) + " does not exist";
       cur = up->second;
     }
   }

@@ -186,11 +186,11 @@ Status save_model_bundle(const std::string& path, const Model& m, const std::vec
     if (l.texture.empty()) l.texture = "link" + std::to_string(l.id) + ".png";
     if (std::string why = texture_name_problem(l.texture); !why.empty())
       return refuse(Status::kInvalidArgument, who + " " + why);
-    // write_file_atomic's temporary files are NAME.tmp: a texture with such a name could
-    // be truncated and renamed away by the write of another file.
-    if (l.texture.size() >= 4 && l.texture.compare(l.texture.size() - 4, 4, ".tmp") == 0)
+    // write_file_atomic's temporary files are NAME.tmp.XXXXXX: a texture named like one
+    // could be taken for one (and one left by a crash for a texture).
+    if (l.texture.find(".tmp") != std::string::npos)
       return refuse(Status::kInvalidArgument,
-                    who + "'s texture name \"" + l.texture + "\" ends in .tmp, which temporary files use");
+                    who + "'s texture name \"" + l.texture + "\" holds .tmp, which temporary files use");
     if (!names.insert(fs::path(l.texture).lexically_normal().string()).second)
       return refuse(Status::kInvalidArgument, who + " shares the texture name \"" + l.texture + "\" with another link");
     if (fs::path(l.texture).lexically_normal() == fs::path(model_name))

@@ -53,7 +53,7 @@ Status load_model_textures(const std::string& model_path, const Model& m, std::v
 /// invalid model (save_model's checks), a texture count other than the link count, a
 /// texture that is not CV_8UC4 or not its link's bbox size (an empty box included: a PNG
 /// cannot be 0 pixels wide), a bad texture name (as on load), two links sharing one name,
-/// a texture named like the model file or ending in ".tmp" (temporary files' names).
+/// a texture named like the model file or holding ".tmp" (temporary files' names).
 /// kOutOfMemory when a PNG cannot be encoded for want of memory. kIoError (with the file
 /// and reason) when a write fails: textures already replaced stay replaced (so an older
 /// model.json may then find a texture of another size, which its load refuses), and

@@ -27,7 +27,7 @@ PipelineConfig normalised(PipelineConfig c) {
   // Acquisition needs the reference frame and N_F frames on each side of it.
   c.window_frames = std::max(c.window_frames, 2 * std::max(1, c.acquire.nf) + 1);
   c.ring_frames = c.background_acquisition ? std::max(1, c.ring_frames) : 0;
-  c.catch_up_per_frame = std::max(0, c.catch_up_per_frame);
+  c.catch_up_per_frame = std::max(1, c.catch_up_per_frame);  // 0 would never catch up
   return c;
 }
 
@@ -95,22 +95,22 @@ bool Pipeline::push(const FrameView& v, int frame, std::int64_t t_us, std::strin
     if (why)
       *why = "frame " + std::to_string(frame) + " is " + std::to_string(v.width) + "x" + std::to_string(v.height) +
              ", the stream is " + std::to_string(width_) + "x" + std::to_string(height_);
-    note_rejected(Status::kSizeMismatch);
+    note_rejected(Status::kSizeMismatch, frame);
     return false;
   }
   if (v.width <= 0 || v.height <= 0) {
     if (why) *why = "frame " + std::to_string(frame) + " has no pixels";
-    note_rejected(Status::kInvalidArgument);
+    note_rejected(Status::kInvalidArgument, frame);
     return false;
   }
   // The first frame fixes the size; its conversion is checked before anything is kept.
   if (width_ == 0 && frame_bytes_needed(v.format, v.width, v.height, v.stride_bytes) == 0) {
     if (why) *why = "frame " + std::to_string(frame) + ": " + status_str(Status::kInvalidArgument);
-    note_rejected(Status::kInvalidArgument);
+    note_rejected(Status::kInvalidArgument, frame);
     return false;
   }
   if (width_ == 0 && !reserve(v.width, v.height, why)) {
-    note_rejected(Status::kOutOfMemory);
+    note_rejected(Status::kOutOfMemory, frame);
     return false;
   }
   const cv::Mat& g = slots_.current_gray;
@@ -119,7 +119,7 @@ bool Pipeline::push(const FrameView& v, int frame, std::int64_t t_us, std::strin
                                  RgbView(c.data, c.cols, c.rows, 3, static_cast<std::ptrdiff_t>(c.step)));
   if (s != Status::kOk) {
     if (why) *why = "frame " + std::to_string(frame) + ": " + status_str(s);
-    note_rejected(s);
+    note_rejected(s, frame);
     return false;
   }
   return push_converted(frame, t_us, why);
@@ -128,7 +128,14 @@ bool Pipeline::push(const FrameView& v, int frame, std::int64_t t_us, std::strin
 bool Pipeline::push_converted(int frame, std::int64_t t_us, std::string* why) {
   if (width_ == 0) {
     if (why) *why = "no frame size yet: reserve() or push() first";
-    note_rejected(Status::kInvalidArgument);
+    note_rejected(Status::kInvalidArgument, frame);
+    return false;
+  }
+  if (last_frame_ >= 0 && frame <= last_frame_) {
+    // Frame numbers are the capture's sequence: one more a frame, a gap is a drop. One
+    // that does not grow (a caller leaving it 0, say) would make every window a gap.
+    if (why) *why = "frame " + std::to_string(frame) + " does not follow frame " + std::to_string(last_frame_);
+    note_rejected(Status::kInvalidArgument, frame);
     return false;
   }
   ++counters_.frames_pushed;
@@ -170,6 +177,7 @@ bool Pipeline::push_converted(int frame, std::int64_t t_us, std::string* why) {
       }
       // Catching up: this frame queues behind the ring's, and a few of those are tracked.
       keep_in_ring(frame, t_us);
+      // (The pushed frame joins the ring, then 1 + N leave it: the ring drains by N a push.)
       for (int k = 0; k <= cfg_.catch_up_per_frame && !ring_.empty() && tracker_; ++k) track_ring_front();
       break;
   }
@@ -201,8 +209,10 @@ double changed_share(const cv::Mat& a, const cv::Mat& b) {
 
 void Pipeline::collect(int frame, std::int64_t t_us) {
   // A window is consecutive frames: a gap (a dropped frame) starts it again.
-  if (window_count_ > 0 && frame != slots_.window[static_cast<std::size_t>(window_count_ - 1)].frame + 1)
+  if (window_count_ > 0 && frame != slots_.window[static_cast<std::size_t>(window_count_ - 1)].frame + 1) {
     window_count_ = 0;
+    set_state(State::kCalibrating, 0.0, "frames were lost: the calibration starts again");
+  }
   FrameSlot& b = slots_.window[static_cast<std::size_t>(window_count_++)];
   slots_.current_gray.copyTo(b.gray);
   slots_.current_rgb.copyTo(b.rgb);
@@ -225,6 +235,10 @@ void Pipeline::keep_in_ring(int frame, std::int64_t t_us) {
   if (ring_.full()) {
     if (tracker_) {
       track_ring_front();  // catching up: make room by tracking the oldest rather than losing it
+      if (state_ == State::kCalibrating) {
+        collect(frame, t_us);  // that frame lost the user for good: this one starts a window
+        return;
+      }
     } else {
       ++counters_.frames_dropped;  // a live camera keeps the newest frames
       ring_.pop();
@@ -257,11 +271,16 @@ void Pipeline::emit_tracked(const track::Pose& p) {
     calibrate_again("lost the user for too long: calibrating again");
 }
 
+void Pipeline::discard_ring() {
+  counters_.frames_dropped += ring_.size();  // taken, never posed
+  ring_.clear();
+}
+
 void Pipeline::calibrate_again(const std::string& reason) {
   lost_frames_ = 0;
   tracker_.reset();
   window_count_ = 0;
-  ring_.clear();
+  discard_ring();
   set_state(State::kCalibrating, 0.0, reason);
 }
 
@@ -284,6 +303,7 @@ void Pipeline::recalibrate(const std::string& reason) {
 
 void Pipeline::begin_acquisition() {
   set_state(State::kAcquiring, 1.0, "");
+  discard_ring();  // (empty: every way into CALIBRATING empties it; kept so by construction)
   AcquisitionJob job;
   for (int i = 0; i < window_count_; ++i) job.window.push_back(&slots_.window[static_cast<std::size_t>(i)]);
   job.acquire = cfg_.acquire;
@@ -351,7 +371,7 @@ bool Pipeline::load_model(const Model& m, const std::vector<cv::Mat>& textures, 
     hello_sent_ = true;
     send(track::hello_message(width_, height_));
   }
-  ring_.clear();
+  discard_ring();
   window_count_ = 0;
   start_tracking(m, textures, std::move(t));
   return true;

@@ -46,7 +46,7 @@ struct PipelineConfig {
   bool background_acquisition = false;  // learn the model on a worker thread
   int ring_frames = 90;                 // ... keeping this many frames meanwhile (3 s at 30 fps)
   bool ring_block = false;              // a full ring makes push() wait, instead of dropping its oldest frame
-  int catch_up_per_frame = 3;           // ring frames tracked per pushed frame while catching up
+  int catch_up_per_frame = 3;           // catching up, the ring drains by this many frames a push (>= 1)
 };
 
 /// Receives each message line (with its newline; not NUL-terminated) on the thread that
@@ -90,10 +90,12 @@ class Pipeline {
 
   /// Why the last refused frame was refused (kOk before any).
   Status last_rejection() const { return last_rejection_; }
-  /// Counts a frame refused before it reached push() (an undecodable MJPEG, say).
-  void note_rejected(Status why = Status::kInvalidArgument) {
+  /// Counts frame `frame`, refused before it reached push() (an undecodable MJPEG, say).
+  /// It was seen, so the next frame's sequence does not count it as dropped too.
+  void note_rejected(Status why, int frame) {
     ++counters_.frames_rejected;
     last_rejection_ = why;
+    if (frame > last_frame_) last_frame_ = frame;
   }
 
   /// Tracks `m` from now on (its textures CV_8UC4 RGBA, one per link), skipping
@@ -130,6 +132,8 @@ class Pipeline {
     if (worker_ && worker_->finished()) return ring_.capacity();
     return ring_.capacity() - ring_.size();
   }
+  /// Whether a model is being learnt on the worker right now (not yet finished).
+  bool learning() const { return worker_ && worker_->busy() && !worker_->finished(); }
   int width() const { return width_; }
   int height() const { return height_; }
 
@@ -140,6 +144,7 @@ class Pipeline {
   void adopt(AcquisitionResult r);
   void poll_worker(bool wait);
   void abandon_job();
+  void discard_ring();
   void calibrate_again(const std::string& reason);
   void start_tracking(Model m, std::vector<cv::Mat> textures, std::unique_ptr<track::Tracker> tracker);
   void emit_pose(track::Pose p);

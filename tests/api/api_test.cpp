@@ -173,8 +173,9 @@ TEST(ApiTracker, RefusesFramesItCannotTakeWithTheirOwnStatusAndGoesOn) {
   f = Grey(px, 1);
   EXPECT_EQ(mn_tracker_push_frame(nullptr, &f), MN_ERROR_INVALID_ARGUMENT);
   // Every format the header names is taken, with its own layout.
+  int64_t seq = 2;
   for (mn_pixel_format fmt : {MN_PIXEL_GREY, MN_PIXEL_YUYV, MN_PIXEL_NV12, MN_PIXEL_RGB24, MN_PIXEL_BGR24}) {
-    f = Grey(px, 1);
+    f = Grey(px, seq++);
     f.format = fmt;
     f.stride_bytes = fmt == MN_PIXEL_YUYV ? 2 * kW : (fmt == MN_PIXEL_RGB24 || fmt == MN_PIXEL_BGR24) ? 3 * kW : kW;
     EXPECT_EQ(mn_tracker_push_frame(tr.t, &f), MN_OK) << fmt;
@@ -184,6 +185,9 @@ TEST(ApiTracker, RefusesFramesItCannotTakeWithTheirOwnStatusAndGoesOn) {
   ASSERT_EQ(mn_tracker_status(tr.t, &st), MN_OK);
   EXPECT_EQ(st.frames_pushed, 6);
   EXPECT_GE(st.frames_rejected, 5);
+  EXPECT_EQ(st.frames_dropped, 0) << "refused frames were seen, not dropped";
+  f = Grey(px, 3);  // a sequence that goes back
+  EXPECT_EQ(mn_tracker_push_frame(tr.t, &f), MN_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(st.state, MN_STATE_CALIBRATING);
 }
 

@@ -362,9 +362,7 @@ TEST(DaemonSoak, FiftyFourThousandFramesWithClientsAttached) {
   so.queue_bytes = std::size_t{8} << 20;
   daemon::PoseServer server;
   std::string why;
-  ASSERT_TRUE(server.start(
-      so, [](daemon::ClientCommand) { return std::string("{\"type\":\"ack\"}\n"); }, &why))
-      << why;
+  ASSERT_TRUE(server.start(so, &why)) << why;
   int port = -1;
   for (const std::string& e : server.endpoints())
     if (e.rfind("tcp:", 0) == 0) port = std::atoi(e.c_str() + e.rfind(':') + 1);

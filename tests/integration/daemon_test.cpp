@@ -68,33 +68,38 @@ TEST_F(Daemon, AFastReplayStreamsTheSameMessagesAsMarionetteReplayOnBothSockets)
   TempDir t("daemon_e2e");
   const RunResult r = run_marionette({"replay", rec(), "--out", t / "replay.jsonl", "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-
-  ChildProcess d(
-      "marionetted",
-      {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / "p.sock", "--listen", "tcp:127.0.0.1:0",
-       "--source.wait_clients=2", "--pipeline.smooth=false", "--server.stats_interval_s=0.5"},
-      t / "daemon.log");
-  ASSERT_TRUE(d.wait_for_log("waiting for 2 client", 10)) << d.log();
-  const std::string tcp = d.tcp_address();
-  ASSERT_FALSE(tcp.empty()) << d.log();
-  ChildProcess unix_client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "unix.jsonl"}, t / "u.log");
-  ChildProcess tcp_client("marionette-client", {tcp, "--out", t / "tcp.jsonl"}, t / "t.log");
-  EXPECT_EQ(d.wait(120), 0) << d.log();
-  EXPECT_EQ(unix_client.wait(10), 0) << unix_client.log();
-  EXPECT_EQ(tcp_client.wait(10), 0) << tcp_client.log();
-
   const std::vector<json> want = comparable(read_file(t / "replay.jsonl"));
   long poses = 0;
   for (const json& j : want) poses += j["type"] == "pose";
   ASSERT_EQ(poses, 150) << "replay gives every frame a pose";
-  for (const char* name : {"unix.jsonl", "tcp.jsonl"}) {
-    const std::string text = read_file(t / name);
-    EXPECT_NE(text.find("\"type\":\"stats\""), std::string::npos) << name << ": no stats message";
-    const std::vector<json> got = comparable(text);
-    ASSERT_EQ(got.size(), want.size()) << name;
-    for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << name << ", message " << i;
+
+  // Two ring sizes, two paths: with 90 frames the recording ends while the model is still
+  // being learnt (the end waits for it, then catches up); with 20 the ring fills during
+  // acquisition and @fast waits for room (then catches up a few frames a push).
+  for (const char* ring : {"90", "20"}) {
+    SCOPED_TRACE(std::string("ring of ") + ring + " frames");
+    ChildProcess d("marionetted",
+                   {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / "p.sock", "--listen",
+                    "tcp:127.0.0.1:0", "--source.wait_clients=2", "--pipeline.smooth=false",
+                    std::string("--pipeline.ring_frames=") + ring, "--server.stats_interval_s=0.5"},
+                   t / "daemon.log");
+    ASSERT_TRUE(d.wait_for_log("waiting for 2 client", 10)) << d.log();
+    const std::string tcp = d.tcp_address();
+    ASSERT_FALSE(tcp.empty()) << d.log();
+    ChildProcess unix_client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "unix.jsonl"}, t / "u.log");
+    ChildProcess tcp_client("marionette-client", {tcp, "--out", t / "tcp.jsonl"}, t / "t.log");
+    ASSERT_EQ(d.wait(120), 0) << d.log();
+    EXPECT_EQ(unix_client.wait(10), 0) << unix_client.log();
+    EXPECT_EQ(tcp_client.wait(10), 0) << tcp_client.log();
+    for (const char* name : {"unix.jsonl", "tcp.jsonl"}) {
+      const std::string text = read_file(t / name);
+      EXPECT_NE(text.find("\"type\":\"stats\""), std::string::npos) << name << ": no stats message";
+      const std::vector<json> got = comparable(text);
+      ASSERT_EQ(got.size(), want.size()) << name;
+      for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << name << ", message " << i;
+    }
+    EXPECT_NE(d.log().find("stopped: 150 frames"), std::string::npos) << d.log();
   }
-  EXPECT_NE(d.log().find("stopped: 150 frames"), std::string::npos) << d.log();
 }
 
 TEST_F(Daemon, SigtermStopsItWithinASecondEvenWhileAModelIsBeingLearnt) {
@@ -189,8 +194,8 @@ TEST_F(Daemon, ABadSourceOrACorruptModelFileGetsAReason) {
 TEST_F(Daemon, SavesTheModelItLearntWhenAClientAsks) {
   TempDir t("daemon_save");
   ChildProcess d("marionetted",
-                 {"--source", "replay:" + rec(), "--source.fps=100", "--source.loop=0", "--listen",
-                  "unix:" + t / "p.sock", "--model.save=" + t / "saved.json"},
+                 {"--source", "replay:" + rec() + "@fast", "--source.loop=0", "--listen", "unix:" + t / "p.sock",
+                  "--model.save=" + t / "saved.json"},
                  t / "daemon.log");
   ASSERT_TRUE(d.wait_for_log("listening on unix:", 10)) << d.log();
   // Wait for the model: a client that reads until the first pose.

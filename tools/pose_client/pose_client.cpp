@@ -10,6 +10,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -134,6 +135,7 @@ int main(int argc, char** argv) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(seconds * 1000));
   std::string pending;
   long poses = 0, lines = 0;
+  bool failed = false;
   char buf[65536];
   for (;;) {
     int timeout = -1;
@@ -144,9 +146,17 @@ int main(int argc, char** argv) {
       timeout = static_cast<int>(left);
     }
     pollfd p{fd, POLLIN, 0};
-    if (poll(&p, 1, timeout) == 0) break;
+    const int ready = poll(&p, 1, timeout);
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready == 0) break;  // --seconds ran out
     const ssize_t n = recv(fd, buf, sizeof buf, 0);
-    if (n <= 0) break;  // the daemon closed the stream (or it failed)
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      std::fprintf(stderr, "marionette-client: %s: %s\n", address.c_str(), std::strerror(errno));
+      failed = true;
+      break;
+    }
+    if (n == 0) break;  // the daemon closed the stream
     pending.append(buf, static_cast<std::size_t>(n));
     std::size_t start = 0, nl;
     bool done = false;
@@ -167,5 +177,9 @@ int main(int argc, char** argv) {
   if (out != stdout) std::fclose(out);
   close(fd);
   std::fprintf(stderr, "marionette-client: %ld lines, %ld poses from %s\n", lines, poses, address.c_str());
-  return 0;
+  if (max_poses > 0 && poses < max_poses) {
+    std::fprintf(stderr, "marionette-client: the stream ended before %ld poses\n", max_poses);
+    return 1;
+  }
+  return failed ? 1 : 0;
 }

@@ -132,7 +132,8 @@ TEST_F(ModelBundleTest, RoundTripsEveryPixelExactly) {
   EXPECT_TRUE(fs::exists(dir / "link0.png"));
   EXPECT_TRUE(fs::exists(dir / "link3.png"));
   EXPECT_TRUE(fs::exists(dir / "link7.png"));  // the empty name became link<ID>.png
-  for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "a temporary file left: " << e.path();
   ModelBundle b;
   std::string err;
   ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
@@ -307,8 +308,8 @@ TEST_F(ModelBundleTest, SaveChecksEverythingBeforeWritingAnything) {
   clobber.links[0].texture = "model.json";
   refused(clobber, textures, "overwrite the model file");
   Model temporary = model;
-  temporary.links[2].texture = "link3.png.tmp";  // link3.png's temporary file
-  refused(temporary, textures, "ends in .tmp");
+  temporary.links[2].texture = "link3.png.tmp.Ab12Cd";  // like link3.png's temporary file
+  refused(temporary, textures, "holds .tmp");
 }
 
 TEST_F(ModelBundleTest, AFailedTextureWriteWritesNoModel) {
@@ -319,27 +320,22 @@ TEST_F(ModelBundleTest, AFailedTextureWriteWritesNoModel) {
   EXPECT_EQ(save_model_bundle(model_path, model, textures, &err), Status::kIoError);
   EXPECT_NE(err.find("link3.png"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(model_path));
-  EXPECT_FALSE(fs::exists(dir / "link3.png.tmp"));
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "a temporary file left: " << e.path();
   EXPECT_FALSE(fs::exists(dir / "link7.png"));  // written after link3, so never
 }
 
-TEST_F(ModelBundleTest, AFailedModelWriteLeavesTheOldModelWithItsTexturesThere) {
-  SaveGood();
-  // A second save with new textures whose model.json cannot be written (its temporary
-  // file's name is taken by a non-empty directory), after every texture was replaced.
-  fs::create_directories(dir / "model.json.tmp" / "keep");
-  Model renamed = model;
-  renamed.links[1].texture = "upper_v2.png";
-  const auto next = RandomTextures(model, 2);
+TEST_F(ModelBundleTest, AFailedModelWriteComesLastAndLeavesNoTemporaryFile) {
+  // model.json cannot be put in place (a non-empty directory holds its name: this stops
+  // root too), after every texture was written: the textures are there, nothing else.
+  fs::create_directories(dir / "model.json" / "keep");
   std::string err;
-  EXPECT_EQ(save_model_bundle(model_path, renamed, next, &err), Status::kIoError);
+  EXPECT_EQ(save_model_bundle(model_path, model, textures, &err), Status::kIoError);
   EXPECT_NE(err.find(model_path), std::string::npos) << err;
-  EXPECT_TRUE(fs::exists(dir / "upper_v2.png"));
-  // The model on disk is the first one, and every texture it names is there.
-  ModelBundle b;
-  ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
-  EXPECT_EQ(b.model.links[1].texture, "link3.png");
-  EXPECT_TRUE(SameBytes(b.textures[1], textures[1]));  // not the second save's: that one used a new name
+  EXPECT_TRUE(fs::exists(dir / "link7.png")) << "textures are written first";
+  EXPECT_TRUE(fs::is_directory(model_path)) << "nothing was renamed over it";
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "a temporary file left: " << e.path();
 }
 
 TEST_F(ModelBundleTest, AReadOnlyFolderWritesNothing) {

@@ -112,7 +112,10 @@ TEST(ModelIo, SaveIsAtomicAndLoadNamesTheFile) {
   const std::string path = TempPath("_a.json");
   std::string err;
   ASSERT_EQ(save_model(path, TwoLinkModel(), &err), Status::kOk) << err;
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(std::filesystem::path(path).filename().string() + ".tmp."),
+              std::string::npos)
+        << "a temporary file left: " << e.path();
   Model back;
   ASSERT_EQ(load_model(path, &back, &err), Status::kOk) << err;
   EXPECT_EQ(back.joints.size(), 1u);

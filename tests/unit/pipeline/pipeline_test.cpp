@@ -105,7 +105,10 @@ TEST(Pipeline, RefusesFramesItCannotTakeAndGoesOn) {
   truncated.size_bytes = 64 * 10;  // a short read from the camera
   EXPECT_FALSE(p.push(truncated, 1, 1, &why));
   EXPECT_FALSE(why.empty());
-  EXPECT_TRUE(p.push(Grey(frame, 64, 48), 1, 1)) << "a good frame after bad ones is taken";
+  EXPECT_TRUE(p.push(Grey(frame, 64, 48), 2, 2)) << "a good frame after bad ones is taken";
+  EXPECT_EQ(p.counters().frames_dropped, 0) << "the refused frame 1 was seen, not dropped";
+  EXPECT_FALSE(p.push(Grey(frame, 64, 48), 2, 3, &why)) << "a sequence that does not grow";
+  EXPECT_NE(why.find("does not follow"), std::string::npos) << why;
   EXPECT_EQ(p.state(), State::kCalibrating);
 }
 
