@@ -43,7 +43,7 @@ struct PoseServer::Client {
   bool read_closed = false;       // the peer shut its side: it can still read
   std::atomic<bool> dead{false};  // a send or read failed: close it (drain() reads it too)
   std::string peer;
-  std::unique_ptr<char[]> storage;  // the send queue's bytes (not zeroed: pages are touched as used)
+  std::unique_ptr<char[]> storage;  // the send queue's bytes
   MessageRing queue;
   std::unique_ptr<char[]> inflight;  // the message being sent, once it left the queue
   std::size_t inflight_off = 0, inflight_len = 0;
@@ -278,8 +278,10 @@ void PoseServer::accept_from(Listener& l) {
     std::unique_ptr<Client> c;
     try {
       c = std::make_unique<Client>();
-      c->storage.reset(new char[queue_bytes]);
-      c->inflight.reset(new char[queue_bytes]);
+      // Zeroed, so every page is resident from the start: a client's memory is paid for
+      // when it connects, and RSS stays flat while its queue wraps (the soak checks).
+      c->storage.reset(new char[queue_bytes]());
+      c->inflight.reset(new char[queue_bytes]());
     } catch (const std::bad_alloc&) {
       log(LogLevel::kWarning, "%s: no memory for another client's queue", l.text.c_str());
       close(fd);

@@ -16,20 +16,20 @@ namespace mn::track {
 /// - min_cutoff 1 Hz: the cutoff of a still point. Tracker jitter is spread over the whole
 ///   0-15 Hz band of a 30 Hz camera, so 1 Hz removes most of it, at the cost of a
 ///   ~160 ms time constant that only slow motion sees.
-/// - beta 0.007 per (px/s): a fast gesture (~1000 px/s across a 640 px frame) raises the
-///   cutoff to ~8 Hz (time constant ~20 ms, under one frame), so the cursor keeps up.
-///   It is the paper's own demo value; beta is in units of 1/pixel, so it must be retuned
-///   if positions are ever normalised.
+/// - beta 0.05 per (px/s): a limb moving at ~100 px/s raises the cutoff to ~6 Hz (time
+///   constant ~27 ms, under a frame), so the pose keeps up; a still point's 2 px jitter is
+///   still cut about 2.5-fold (one_euro_test). Beta is in units of 1/pixel: retune it if
+///   positions are ever normalised.
 /// - d_cutoff 1 Hz: the paper's recommendation for the speed estimate; lower makes the
 ///   cutoff react late to a start, higher lets the jitter itself raise the cutoff.
 struct OneEuroParams {
   double min_cutoff_hz = 1.0;
-  // Per px/s of joint speed. The paper-era 0.007 (for normalised units) lags a moving
-  // elbow by pixels: on upper-body (300 frames, model from the daemon's own window)
-  // the elbows' Mean(Delta) was 2.23 / 3.21 px with it, 1.13 / 1.67 with 0.05 and
-  // 0.51 / 0.99 with 0.3, against 0.31 / 0.83 unsmoothed (marionette replay --smooth,
-  // then eval). The tracker's own jitter is sub-pixel, so little smoothing is needed.
-  double beta = 0.3;
+  // Per px/s of joint speed. The 1 euro demo's 0.007 lags a moving elbow by pixels: on
+  // upper-body (300 frames, model from the daemon's own window) the elbows' Mean(Delta)
+  // was 2.23 / 3.21 px with it, 1.13 / 1.67 with 0.05 and 0.51 / 0.99 with 0.3, against
+  // 0.31 / 0.83 unsmoothed (marionette replay --smooth, then eval). 0.3 would hardly
+  // smooth a still point's jitter any more (1.6-fold at 2 px); 0.05 keeps 2.5-fold.
+  double beta = 0.05;
   double d_cutoff_hz = 1.0;
 };
 

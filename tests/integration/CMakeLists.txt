@@ -24,7 +24,7 @@ add_dependencies(daemon_test marionette_cli marionetted marionette_client)
 # comparisons need the machine to themselves, so its tests run serially: RUN_SERIAL rides
 # in after the label, which mn_add_test passes on among the test properties.
 if(MARIONETTE_BUILD_FIRMWARE_APP)
-  mn_add_test(daemon_fault_test "integration;RUN_SERIAL;TRUE" SOURCES daemon_fault_test.cpp cli_runner.cpp
+  mn_add_test(daemon_fault_test "integration;RUN_SERIAL;TRUE" SOURCES daemon_fault_test.cpp cli_runner.cpp socket_client.cpp
     LIBS nlohmann_json::nlohmann_json)
   add_dependencies(daemon_fault_test marionette_cli marionetted)
 endif()
@@ -32,7 +32,7 @@ endif()
 # that allocations are counted): labelled soak as well, to be run alone with
 # `ctest -L soak`. It asserts nothing about time, so it may share the machine.
 if(MARIONETTE_BUILD_FIRMWARE_APP)
-  add_executable(daemon_soak_test daemon_soak_test.cpp cli_runner.cpp)
+  add_executable(daemon_soak_test daemon_soak_test.cpp cli_runner.cpp socket_client.cpp)
   target_link_libraries(daemon_soak_test PRIVATE marionette::marionette marionetted_core opencv_imgcodecs
     nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_definitions(daemon_soak_test PRIVATE MN_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

@@ -44,6 +44,7 @@
 #include "config.h"
 #include "marionette/marionette.h"
 #include "pose_server.h"
+#include "socket_client.h"
 
 // The replaced operator delete frees what the replaced operator new took from malloc:
 // matched by construction, which GCC's heuristic cannot see.
@@ -162,27 +163,6 @@ int FdCount() {
   int n = 0;
   for (const auto& e : fs::directory_iterator("/proc/self/fd")) n += e.is_symlink() ? 1 : 0;
   return n;  // (the iterator's own fd is counted every time alike)
-}
-
-int ConnectUnix(const std::string& path) {
-  sockaddr_un a{};
-  a.sun_family = AF_UNIX;
-  std::memcpy(a.sun_path, path.c_str(), std::min(path.size() + 1, sizeof a.sun_path - 1));
-  const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd >= 0 && connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) return fd;
-  if (fd >= 0) close(fd);
-  return -1;
-}
-
-int ConnectTcp(int port) {
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  const int fd = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (fd >= 0 && connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) return fd;
-  if (fd >= 0) close(fd);
-  return -1;
 }
 
 // A client on a thread of its own, with every buffer fixed before it starts: it reads

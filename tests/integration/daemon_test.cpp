@@ -78,21 +78,23 @@ TEST_F(Daemon, AFastReplayStreamsTheSameMessagesAsMarionetteReplayOnBothSockets)
   // acquisition and @fast waits for room (then catches up a few frames a push).
   for (const char* ring : {"90", "20"}) {
     SCOPED_TRACE(std::string("ring of ") + ring + " frames");
+    const std::string run = std::string("ring") + ring + "_";  // every file its own: no stale log or port
     ChildProcess d("marionetted",
-                   {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / "p.sock", "--listen",
+                   {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / (run + "p.sock"), "--listen",
                     "tcp:127.0.0.1:0", "--source.wait_clients=2", "--pipeline.smooth=false",
                     std::string("--pipeline.ring_frames=") + ring, "--server.stats_interval_s=0.5"},
-                   t / "daemon.log");
+                   t / (run + "daemon.log"));
     ASSERT_TRUE(d.wait_for_log("waiting for 2 client", 10)) << d.log();
     const std::string tcp = d.tcp_address();
     ASSERT_FALSE(tcp.empty()) << d.log();
-    ChildProcess unix_client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "unix.jsonl"}, t / "u.log");
-    ChildProcess tcp_client("marionette-client", {tcp, "--out", t / "tcp.jsonl"}, t / "t.log");
+    ChildProcess unix_client("marionette-client", {"unix:" + t / (run + "p.sock"), "--out", t / (run + "unix.jsonl")},
+                             t / (run + "u.log"));
+    ChildProcess tcp_client("marionette-client", {tcp, "--out", t / (run + "tcp.jsonl")}, t / (run + "t.log"));
     ASSERT_EQ(d.wait(120), 0) << d.log();
     EXPECT_EQ(unix_client.wait(10), 0) << unix_client.log();
     EXPECT_EQ(tcp_client.wait(10), 0) << tcp_client.log();
     for (const char* name : {"unix.jsonl", "tcp.jsonl"}) {
-      const std::string text = read_file(t / name);
+      const std::string text = read_file(t / (run + name));
       EXPECT_NE(text.find("\"type\":\"stats\""), std::string::npos) << name << ": no stats message";
       const std::vector<json> got = comparable(text);
       ASSERT_EQ(got.size(), want.size()) << name;
