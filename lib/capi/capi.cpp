@@ -226,7 +226,12 @@ mn_status mn_tracker_push_frame(mn_tracker* t, const mn_frame* f) {
       p.note_rejected(mn::Status::kSizeMismatch, frame);
       return MN_ERROR_SIZE_MISMATCH;
     }
-    if (f->format == MN_PIXEL_MJPEG) {
+    // A C caller may put any int in the enum: read it as one (loading an out-of-range
+    // value as mn_pixel_format would itself be undefined behaviour).
+    int format = 0;
+    static_assert(sizeof(format) == sizeof(f->format), "mn_pixel_format is int-sized");
+    std::memcpy(&format, &f->format, sizeof format);
+    if (format == MN_PIXEL_MJPEG) {
       const cv::Mat& g = p.current_gray();
       const cv::Mat& c = p.current_rgb();
       // A decoded frame is only taken whole: the decoder writes nothing on failure.
@@ -240,12 +245,12 @@ mn_status mn_tracker_push_frame(mn_tracker* t, const mn_frame* f) {
       p.push_converted(frame, f->timestamp_us);
       return MN_OK;
     }
-    if (static_cast<int>(f->format) < 0 || f->format > MN_PIXEL_BGR24) {
+    if (format < MN_PIXEL_GREY || format > MN_PIXEL_BGR24) {
       p.note_rejected(mn::Status::kUnsupportedFormat, frame);
       return MN_ERROR_UNSUPPORTED_FORMAT;
     }
     mn::FrameView v;
-    v.format = static_cast<mn::PixelFormat>(f->format);
+    v.format = static_cast<mn::PixelFormat>(format);
     v.data = f->data;
     v.width = f->width;
     v.height = f->height;
