@@ -235,10 +235,11 @@ struct Daemon {
 
   Watchdog watchdog;
 
-  bool learning() {
+  mn_status_info status() {
     mn_status_info st{};
     st.struct_size = sizeof st;
-    return mn_tracker_status(tracker, &st) == MN_OK && st.learning;
+    mn_tracker_status(tracker, &st);  // (on failure: zeros, i.e. not learning, so no wait)
+    return st;
   }
 
   // What the frame loop does between frames, and while it waits: SIGHUP, the watchdog,
@@ -350,7 +351,7 @@ struct Daemon {
         log(LogLevel::kNotice, "the recording ended");
         // Every frame read gets its pose before the stream closes: wait for a model being
         // learnt here (answering signals, commands and the watchdog), then catch up.
-        wait_while([&] { return learning(); });
+        wait_while([&] { return status().learning != 0; });
         if (!g_stop) mn_tracker_finish(tracker);
         service();  // (autosaves a model learnt at the very end)
         break;
@@ -360,9 +361,8 @@ struct Daemon {
         // A recording @fast waits for the tracker instead of letting its ring drop frames;
         // waiting here, not inside the push, keeps SIGTERM and the watchdog answered.
         wait_while([&] {
-          mn_status_info st{};
-          st.struct_size = sizeof st;
-          return mn_tracker_status(tracker, &st) == MN_OK && st.state == MN_STATE_ACQUIRING && st.ring_free == 0;
+          const mn_status_info st = status();
+          return st.learning && st.ring_free == 0;
         });
         if (g_stop) break;
       }

@@ -187,8 +187,9 @@ typedef struct mn_status_info {
   int64_t messages_dropped; /* messages the polling queue lost because nobody read them */
   size_t arena_bytes;       /* the arena's size */
   size_t arena_used;        /* of which in use */
-  int ring_free;            /* ACQUIRING: frames the ring still takes before ring_policy applies
-                               (a recording can wait while this is 0, instead of blocking in push) */
+  int ring_free;            /* frames the ring still takes before ring_policy applies; it only applies
+                               while `learning` (a recording can wait while both say so, instead of
+                               blocking in push) */
   int learning;             /* nonzero while a model is being learnt on the worker (ACQUIRING ends at
                                the first push after it is done) */
 } mn_status_info;

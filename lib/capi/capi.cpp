@@ -214,9 +214,8 @@ void mn_tracker_destroy(mn_tracker* t) {
 mn_status mn_tracker_push_frame(mn_tracker* t, const mn_frame* f) {
   if (!f || f->struct_size < sizeof(mn_frame)) return f ? MN_ERROR_VERSION_MISMATCH : MN_ERROR_INVALID_ARGUMENT;
   if (t && t->config.ring_policy == MN_RING_BLOCK) {
-    const mn_status s = wait_unlocked(t, [](const mn::pipeline::Pipeline& p) {
-      return p.state() == mn::pipeline::State::kAcquiring && p.ring_free() == 0;
-    });
+    const mn_status s =
+        wait_unlocked(t, [](const mn::pipeline::Pipeline& p) { return p.learning() && p.ring_free() == 0; });
     if (s != MN_OK) return s;
   }
   return guarded(t, [&]() -> mn_status {

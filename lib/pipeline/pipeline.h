@@ -125,13 +125,10 @@ class Pipeline {
   const PipelineCounters& counters() const { return counters_; }
   /// The last pose sent (smoothed as sent), or nullptr before the first.
   const track::Pose* latest_pose() const { return counters_.poses > 0 ? &last_pose_ : nullptr; }
-  /// While ACQUIRING, the frames the ring still takes before it drops (or blocks); once
-  /// the model is ready (the next push starts catching up, and a full ring is then
-  /// tracked, not dropped) the whole ring.
-  int ring_free() const {
-    if (worker_ && worker_->finished()) return ring_.capacity();
-    return ring_.capacity() - ring_.size();
-  }
+  /// The frames the ring still takes before it must drop (or block) one. Only while
+  /// learning() does a full ring lose frames: once the model is ready, the next push
+  /// starts catching up and tracks the oldest to make room.
+  int ring_free() const { return ring_.capacity() - ring_.size(); }
   /// Whether a model is being learnt on the worker right now (not yet finished).
   bool learning() const { return worker_ && worker_->busy() && !worker_->finished(); }
   int width() const { return width_; }
