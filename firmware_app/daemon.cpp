@@ -165,7 +165,7 @@ struct Daemon {
   std::unique_ptr<Source> source;
   mn_tracker* tracker = nullptr;
   PoseServer server;
-  std::atomic<bool> model_arrived{false};
+  int saved_model_id = 0;  // the newest model autosave has seen (a loaded one counts as seen)
   char stats_line[512];
 
   ~Daemon() { mn_tracker_destroy(tracker); }
@@ -251,7 +251,13 @@ struct Daemon {
     watchdog.ping(monotonic_us());
     PendingCommand pc;
     while (server.next_command(&pc)) server.reply(pc.client, on_command(pc.command));
-    if (model_arrived.exchange(false) && cfg.model_autosave) save_model("autosave of a new model");
+    if (cfg.model_autosave) {
+      const int id = status().model_id;
+      if (id != saved_model_id) {
+        saved_model_id = id;
+        save_model("autosave of a new model");
+      }
+    }
   }
 
   template <typename Condition>
@@ -294,11 +300,7 @@ struct Daemon {
     log(LogLevel::kInfo, "tracker: %dx%d, arena %.1f MiB", mc.width, mc.height, static_cast<double>(arena) / 1048576);
     mn_tracker_set_message_callback(
         tracker,
-        [](void* user, const char* line, std::size_t n) {
-          auto* d = static_cast<Daemon*>(user);
-          d->server.broadcast(line, n);
-          if (n > 16 && std::memcmp(line, "{\"type\":\"model\"", 15) == 0) d->model_arrived = true;
-        },
+        [](void* user, const char* line, std::size_t n) { static_cast<Daemon*>(user)->server.broadcast(line, n); },
         this);
 
     ServerOptions opt;
@@ -316,7 +318,7 @@ struct Daemon {
       char reason[512] = "";
       s = mn_tracker_load_model(tracker, cfg.model_load.c_str(), reason, sizeof reason);
       if (s == MN_OK) {
-        model_arrived = false;  // loaded, not learnt: nothing new to autosave
+        saved_model_id = status().model_id;  // loaded, not learnt: nothing new to autosave
         log(LogLevel::kInfo, "model %s loaded: tracking without calibration", cfg.model_load.c_str());
       } else {
         log(LogLevel::kWarning, "model %s refused (%s): %s; calibrating instead", cfg.model_load.c_str(),
