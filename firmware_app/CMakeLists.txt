@@ -9,6 +9,14 @@ target_include_directories(marionetted_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(marionetted_config PRIVATE PkgConfig::INIH nlohmann_json::nlohmann_json)
 mn_target_defaults(marionetted_config)
 
+# marionetted_capture: V4L2 capture (v4l2/), free of OpenCV and of the tracker, so that
+# its unit tests drive it over a scripted device and the platform tests cross-build it.
+add_library(marionetted_capture STATIC clock.cpp v4l2/v4l2_capture.cpp v4l2/kernel_device.cpp)
+target_include_directories(marionetted_capture PUBLIC ${PROJECT_SOURCE_DIR}/firmware_app)
+# mn_pixel_format only: the public headers, not the library
+target_include_directories(marionetted_capture PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/include)
+mn_target_defaults(marionetted_capture)
+
 if(NOT TARGET marionette_tool_common)
   message(WARNING "marionetted is not built: its replay source reads recordings with the tools' reader (configure with MARIONETTE_BUILD_TOOLS=ON)")
   return()
@@ -17,10 +25,10 @@ endif()
 # input read by the tools' FrameSource), the pose server and the journald log. It talks
 # to the tracker only through the public C API (libmarionette).
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
-add_library(marionetted_core STATIC daemon.cpp log.cpp pose_server.cpp replay_source.cpp)
+add_library(marionetted_core STATIC daemon.cpp log.cpp pose_server.cpp source.cpp replay_source.cpp v4l2/v4l2_source.cpp)
 target_include_directories(marionetted_core PUBLIC ${PROJECT_SOURCE_DIR}/firmware_app)
 target_link_libraries(marionetted_core
-  PUBLIC marionetted_config marionette::marionette marionette_core
+  PUBLIC marionetted_config marionetted_capture marionette::marionette marionette_core
   PRIVATE marionette_tool_common PkgConfig::SYSTEMD Threads::Threads)
 mn_target_defaults(marionetted_core)
 add_executable(marionetted main.cpp)

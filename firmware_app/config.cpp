@@ -159,6 +159,16 @@ bool set_fps(const std::string& v, DaemonConfig* c, std::string* why) {
 }
 std::string get_fps(const DaemonConfig& c) { return format_double(c.source_fps); }
 
+bool set_source_format(const std::string& v, DaemonConfig* c, std::string* why) {
+  for (const char* f : {"auto", "YUYV", "NV12", "GREY", "MJPEG"})
+    if (v == f) {
+      c->source_format = v;
+      return true;
+    }
+  *why = "not a capture format: " + quoted(v) + " (auto, YUYV, NV12, GREY, MJPEG)";
+  return false;
+}
+
 bool set_stats_interval(const std::string& v, DaemonConfig* c, std::string* why) {
   double x = 0;
   if (!parse_number(v, &x, why)) return false;
@@ -242,6 +252,10 @@ constexpr Key kKeys[] = {
     {"source", "loop", false, set_int<&C::source_loop, 0, 1000000>, get_int<&C::source_loop>},
     {"source", "wait_clients", false, set_int<&C::source_wait_clients, 0, 1024>, get_int<&C::source_wait_clients>},
     {"source", "fps", false, set_fps, get_fps},
+    {"source", "format", false, set_source_format, get_string<&C::source_format>},
+    {"source", "width", false, set_int<&C::source_width, 16, 8192>, get_int<&C::source_width>},
+    {"source", "height", false, set_int<&C::source_height, 16, 8192>, get_int<&C::source_height>},
+    {"source", "buffers", false, set_int<&C::source_buffers, 2, 32>, get_int<&C::source_buffers>},
     {"server", "listen", false, set_listen, get_listen},
     {"server", "max_clients", true, set_int<&C::max_clients, 1, 1024>, get_int<&C::max_clients>},
     {"server", "client_queue_kib", true, set_int<&C::client_queue_kib, 16, 65536>, get_int<&C::client_queue_kib>},

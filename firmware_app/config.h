@@ -50,10 +50,13 @@ const char* log_level_name(LogLevel level);
 
 struct DaemonConfig {
   // [source]
-  std::string source_uri;       // required: v4l2:/dev/videoN | libcamera:ID | replay:PATH[@fast]
-  int source_loop = 1;          // replay: times to play the recording, 0 = forever
-  int source_wait_clients = 0;  // replay: clients to wait for before the first frame
-  double source_fps = 30.0;     // replay pacing unless @fast
+  std::string source_uri;                       // required: v4l2:/dev/videoN | libcamera:ID | replay:PATH[@fast]
+  int source_loop = 1;                          // replay: times to play the recording, 0 = forever
+  int source_wait_clients = 0;                  // replay: clients to wait for before the first frame
+  double source_fps = 30.0;                     // replay pacing unless @fast; v4l2: the frame rate asked for
+  std::string source_format = "auto";           // v4l2: YUYV | NV12 | GREY | MJPEG | auto
+  int source_width = 640, source_height = 480;  // v4l2: asked for (the driver's answer is used)
+  int source_buffers = 4;                       // v4l2: mmap buffers asked for
   // [server]
   std::vector<ListenAddress> listen = {
       {ListenAddress::Kind::kUnix, "/run/marionetted/poses.sock", "", 0, "unix:/run/marionetted/poses.sock"}};

@@ -166,7 +166,7 @@ struct Daemon {
   mn_tracker* tracker = nullptr;
   PoseServer server;
   int saved_model_id = 0;  // the newest model autosave has seen (a loaded one counts as seen)
-  char stats_line[512];
+  char stats_line[1536], capture_json[1024];
 
   ~Daemon() { mn_tracker_destroy(tracker); }
 
@@ -221,14 +221,15 @@ struct Daemon {
     if (mn_tracker_status(tracker, &st) != MN_OK) return;
     const ServerStats ss = server.stats();
     const double seconds = std::max(1e-6, static_cast<double>(now_us - w.start_us) / 1e6);
+    source->stats_json(capture_json, sizeof capture_json);  // "" for a recording
     const int n = std::snprintf(
         stats_line, sizeof stats_line,
         "{\"type\":\"stats\",\"t_us\":%" PRId64 ",\"state\":\"%s\",\"fps\":%.2f,\"frames\":%" PRId64
         ",\"dropped_frames\":%" PRId64 ",\"rejected_frames\":%" PRId64
-        ",\"latency_ms\":{\"mean\":%.3f,\"max\":%.3f},\"clients\":%d,\"dropped_messages\":%ld}\n",
+        ",\"latency_ms\":{\"mean\":%.3f,\"max\":%.3f},\"clients\":%d,\"dropped_messages\":%ld%s%s}\n",
         now_us, mn_state_str(st.state), static_cast<double>(w.frames) / seconds, st.frames_pushed, st.frames_dropped,
         st.frames_rejected, w.frames ? w.latency_sum_ms / static_cast<double>(w.frames) : 0.0, w.latency_max_ms,
-        ss.clients, ss.dropped_messages);
+        ss.clients, ss.dropped_messages, capture_json[0] ? "," : "", capture_json);
     if (n > 0 && static_cast<std::size_t>(n) < sizeof stats_line)
       server.broadcast(stats_line, static_cast<std::size_t>(n));
   }
@@ -274,6 +275,10 @@ struct Daemon {
     so.uri = cfg.source_uri;
     so.loop = cfg.source_loop;
     so.fps = cfg.source_fps;
+    so.format = cfg.source_format;
+    so.width = cfg.source_width;
+    so.height = cfg.source_height;
+    so.buffers = cfg.source_buffers;
     source = open_source(so, &why);
     if (!source) {
       log(LogLevel::kErr, "cannot open the source: %s", why.c_str());
@@ -376,6 +381,8 @@ struct Daemon {
       f.width = cf.width;
       f.height = cf.height;
       f.stride_bytes = cf.stride_bytes;
+      f.uv_data = cf.uv_data;
+      f.uv_stride_bytes = cf.uv_stride_bytes;
       f.sequence = cf.sequence;
       f.timestamp_us = cf.timestamp_us;
       s = mn_tracker_push_frame(tracker, &f);

@@ -6,24 +6,15 @@
 // drops them (a gap in the sequence); @fast delivers each as soon as the tracker has
 // taken the last, and drops none.
 // With a loop count the recording starts over, the sequence numbers running on.
-#include <time.h>
-
 #include <chrono>
 #include <exception>
 #include <opencv2/core.hpp>
 #include <thread>
 
 #include "common/frame_source.h"
-#include "config.h"
 #include "source.h"
 
 namespace mn::daemon {
-
-std::int64_t monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
 
 namespace {
 
@@ -120,18 +111,9 @@ class ReplaySource final : public Source {
 
 }  // namespace
 
-std::unique_ptr<Source> open_source(const SourceOptions& o, std::string* why) {
-  if (o.uri.empty()) {
-    *why = "no source: give --source or [source] uri";
-    return nullptr;
-  }
-  SourceUri uri;
-  if (!parse_source_uri(o.uri, &uri, why)) return nullptr;  // the config's one parser of source URIs
-  if (uri.kind != SourceUri::Kind::kReplay) {
-    *why = o.uri + ": camera capture (V4L2, libcamera) is not built yet; it comes with the platform issue (6)";
-    return nullptr;
-  }
-  auto s = std::make_unique<ReplaySource>(uri.target, uri.fast, o.loop, o.fps);
+std::unique_ptr<Source> open_replay_source(const std::string& path, bool fast, const SourceOptions& o,
+                                           std::string* why) {
+  auto s = std::make_unique<ReplaySource>(path, fast, o.loop, o.fps);
   if (!s->open(why)) return nullptr;
   return s;
 }

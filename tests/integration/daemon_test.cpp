@@ -6,13 +6,15 @@
 //  - SIGTERM stops it within a second, even while a model is being learnt;
 //  - SIGHUP reloads the config, and a bad one is refused with the running one kept;
 //  - bad config, bad source and a corrupt model file each get a clear reason;
-//  - systemd hears READY, the watchdog pings from the frame loop, and STOPPING.
-// (A capture that wedges, so that the pings stop, is the V4L2 backend's to show: its
-// scripted fault backend blocks in DQBUF, issue 6. A recording cannot hang on purpose.)
+//  - systemd hears READY, the watchdog pings from the frame loop, and STOPPING;
+//  - a capture that wedges (a read that never returns: here a frame file swapped for a
+//    FIFO nobody writes) stops the pings, so systemd's watchdog would restart it. (The
+//    V4L2 source itself never blocks longer than its poll timeout: its unit tests.)
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -276,6 +278,42 @@ TEST_F(Daemon, TellsSystemdItIsReadyPingsTheWatchdogFromTheFrameLoopAndSaysItIsS
     stopping = m.find("STOPPING=1") != std::string::npos;
   EXPECT_TRUE(stopping);
   EXPECT_EQ(d.wait(5), 0) << d.log();
+}
+
+TEST_F(Daemon, AWedgedCaptureStopsTheWatchdogPings) {
+  TempDir t("daemon_wedge");
+  NotifySocket notify(t / "notify.sock");
+  ASSERT_TRUE(notify.bound());
+  // The first 60 frames of the recording, paced at 30 fps: frame 45 is due after 1.5 s.
+  std::vector<std::filesystem::path> frames;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(rec()) / "frames"))
+    if (e.is_regular_file() && e.path().extension() == ".png") frames.push_back(e.path());
+  std::sort(frames.begin(), frames.end());
+  ASSERT_GE(frames.size(), 60u);
+  std::filesystem::create_directories(t / "frames");
+  for (std::size_t i = 0; i < 60; ++i) std::filesystem::copy_file(frames[i], t / "frames" / frames[i].filename());
+  ChildProcess d("marionetted", {"--source", "replay:" + t / "frames", "--listen", "unix:" + t / "p.sock"},
+                 t / "daemon.log", "", {"NOTIFY_SOCKET=" + t / "notify.sock", "WATCHDOG_USEC=600000"});
+  ASSERT_NE(notify.next(10000).find("READY=1"), std::string::npos) << d.log();
+  // The frame list is taken: now frame 45 becomes a FIFO, whose open() blocks for ever.
+  const std::string wedge = t / "frames" / frames[45].filename();
+  ASSERT_EQ(unlink(wedge.c_str()), 0);
+  ASSERT_EQ(mkfifo(wedge.c_str(), 0600), 0);
+  int pings = 0;
+  auto last_ping = std::chrono::steady_clock::now();
+  const auto until = last_ping + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < until) {
+    if (notify.next(200).find("WATCHDOG=1") == std::string::npos) continue;
+    ++pings;
+    last_ping = std::chrono::steady_clock::now();
+  }
+  const double silent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ping).count();
+  std::printf("wedged capture: %d pings, then silent for %.2f s (WatchdogSec 0.6 s)\n", pings, silent_s);
+  EXPECT_GE(pings, 3) << "pings while frames flowed";
+  EXPECT_GT(silent_s, 2.0) << "the pings must stop while the frame loop is stuck";
+  EXPECT_TRUE(d.running()) << "wedged, not dead: restarting it is the watchdog's job";
+  d.signal(SIGKILL);  // what systemd does once the watchdog fires
+  d.wait(5);
 }
 
 }  // namespace

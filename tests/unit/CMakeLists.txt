@@ -27,4 +27,6 @@ mn_add_test(track_alloc_test unit SOURCES track/tracker_alloc_test.cpp LIBS mari
 if(MARIONETTE_BUILD_FIRMWARE_APP)
   mn_add_test(daemon_config_test unit SOURCES daemon/config_test.cpp daemon/client_command_test.cpp
     LIBS marionetted_config nlohmann_json::nlohmann_json)
+  mn_add_test(v4l2_capture_test unit SOURCES daemon/v4l2_capture_test.cpp daemon/fake_v4l2_device.cpp
+    LIBS marionetted_capture nlohmann_json::nlohmann_json)
 endif()
