@@ -1,17 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
-// The `replay:PATH[@fast]` source: a recording (frames directory or video, read by the
-// tools' FrameSource) played as if it were the camera. Paced, each frame is due at
+// The `replay:PATH[@fast]` source: a recording (frames directory or video, read by a
+// ReplayReader: replay_reader.h) played as if it were the camera. Paced, each frame is due at
 // start + n / fps and is stamped with the monotonic time it was delivered, as a camera
 // stamps its buffers, and frames the tracker was too slow for are skipped, as a camera
 // drops them (a gap in the sequence); @fast delivers each as soon as the tracker has
 // taken the last, and drops none.
 // With a loop count the recording starts over, the sequence numbers running on.
 #include <chrono>
-#include <exception>
-#include <opencv2/core.hpp>
 #include <thread>
 
-#include "common/frame_source.h"
+#include "replay_reader.h"
 #include "source.h"
 
 namespace mn::daemon {
@@ -24,60 +22,52 @@ class ReplaySource final : public Source {
       : path_(std::move(path)), fast_(fast), loop_(loop), fps_(fps) {}
 
   bool open(std::string* why) {
-    try {
-      frames_ = tools::FrameSource::open(path_);
-      if (!frames_->next(&pending_)) {
-        *why = path_ + ": the recording holds no frames";
-        return false;
-      }
-      have_pending_ = true;
-      width_ = pending_.cols;
-      height_ = pending_.rows;
-      return true;
-    } catch (const std::exception& e) {
-      *why = e.what();
+    frames_ = open_replay_reader(path_, why);
+    if (!frames_) return false;
+    if (!frames_->next(&pending_, why)) {
+      if (why->empty()) *why = path_ + ": the recording holds no frames";
       return false;
     }
+    have_pending_ = true;
+    width_ = pending_.width;
+    height_ = pending_.height;
+    return true;
   }
 
   Next next(CapturedFrame* out, std::string* why) override {
-    try {
-      if (!have_pending_ && !advance()) return Next::kEnd;
-      if (!fast_) {
-        // Paced: wait for the frame's due time, in steps short enough for the frame loop.
-        if (sequence_ == 0) start_us_ = monotonic_us();
-        const double period_us = 1e6 / fps_;
-        const std::int64_t due = start_us_ + static_cast<std::int64_t>(static_cast<double>(sequence_) * period_us);
-        std::int64_t wait = due - monotonic_us();
-        if (wait > 0) {
-          std::this_thread::sleep_for(std::chrono::microseconds(std::min<std::int64_t>(wait, 100000)));
-          if (due - monotonic_us() > 0) return Next::kRetry;
-        } else if (-wait > static_cast<std::int64_t>(period_us)) {
-          // Behind by more than a frame: a camera would have overwritten the frames the
-          // tracker was too slow for. Skip them too (the sequence gap shows the drops).
-          while (-wait > static_cast<std::int64_t>(period_us)) {
-            have_pending_ = false;
-            ++sequence_;
-            if (!advance()) return Next::kEnd;
-            wait += static_cast<std::int64_t>(period_us);
-          }
+    why->clear();  // (set only when a frame cannot be read)
+    if (!have_pending_ && !advance(why)) return Next::kEnd;
+    if (!fast_) {
+      // Paced: wait for the frame's due time, in steps short enough for the frame loop.
+      if (sequence_ == 0) start_us_ = monotonic_us();
+      const double period_us = 1e6 / fps_;
+      const std::int64_t due = start_us_ + static_cast<std::int64_t>(static_cast<double>(sequence_) * period_us);
+      std::int64_t wait = due - monotonic_us();
+      if (wait > 0) {
+        std::this_thread::sleep_for(std::chrono::microseconds(std::min<std::int64_t>(wait, 100000)));
+        if (due - monotonic_us() > 0) return Next::kRetry;
+      } else if (-wait > static_cast<std::int64_t>(period_us)) {
+        // Behind by more than a frame: a camera would have overwritten the frames the
+        // tracker was too slow for. Skip them too (the sequence gap shows the drops).
+        while (-wait > static_cast<std::int64_t>(period_us)) {
+          have_pending_ = false;
+          ++sequence_;
+          if (!advance(why)) return Next::kEnd;
+          wait += static_cast<std::int64_t>(period_us);
         }
       }
-      current_ = pending_;  // shares pixels; pending_ gets a new buffer on the next read
-      have_pending_ = false;
-      out->format = MN_PIXEL_BGR24;
-      out->data = current_.data;
-      out->width = current_.cols;
-      out->height = current_.rows;
-      out->stride_bytes = static_cast<std::ptrdiff_t>(current_.step);
-      out->size_bytes = current_.step * static_cast<std::size_t>(current_.rows);
-      out->sequence = sequence_++;
-      out->timestamp_us = monotonic_us();
-      return Next::kFrame;
-    } catch (const std::exception& e) {
-      *why = e.what();  // an unreadable frame in the middle: the recording ends there
-      return Next::kEnd;
     }
+    // The pending frame is delivered; its pixels stay valid while the next is read.
+    have_pending_ = false;
+    out->format = pending_.format;
+    out->data = pending_.data;
+    out->width = pending_.width;
+    out->height = pending_.height;
+    out->stride_bytes = pending_.stride_bytes;
+    out->size_bytes = pending_.size_bytes;
+    out->sequence = sequence_++;
+    out->timestamp_us = monotonic_us();
+    return Next::kFrame;
   }
 
   int width() const override { return width_; }
@@ -89,21 +79,23 @@ class ReplaySource final : public Source {
   }
 
  private:
-  bool advance() {
-    pending_ = cv::Mat();  // a fresh buffer: current_ still holds the frame being pushed
-    if (frames_->next(&pending_)) return have_pending_ = true;
+  // Reads the next frame into pending_ (an unreadable frame ends the recording there,
+  // with *why); at the end of a pass, starts the next one when the loop count says so.
+  bool advance(std::string* why) {
+    if (frames_->next(&pending_, why)) return have_pending_ = true;
+    if (!why->empty()) return false;
     ++passes_;
     if (loop_ != 0 && passes_ >= loop_) return false;
-    frames_ = tools::FrameSource::open(path_);
-    return have_pending_ = frames_->next(&pending_);
+    frames_ = open_replay_reader(path_, why);
+    return frames_ && (have_pending_ = frames_->next(&pending_, why));
   }
 
   std::string path_;
   bool fast_;
   int loop_;
   double fps_;
-  std::unique_ptr<tools::FrameSource> frames_;
-  cv::Mat pending_, current_;
+  std::unique_ptr<ReplayReader> frames_;
+  ReplayFrame pending_;
   bool have_pending_ = false;
   int width_ = 0, height_ = 0, passes_ = 0;
   std::int64_t sequence_ = 0, start_us_ = 0;

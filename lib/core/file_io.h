@@ -34,4 +34,13 @@ Status write_file_atomic(const std::string& path, const void* data, std::size_t 
 /// reason in *error; a file system that cannot fsync a directory (EINVAL) counts as done.
 Status sync_directory(const std::string& dir, std::string* error);
 
+/// A recording's frames directory (DESIGN.md "recorded input"): the image files
+/// (*.png, *.jpg, *.jpeg, any case) directly in `dir`, sorted by name; [] when none or
+/// when `dir` cannot be read.
+std::vector<std::string> list_frame_files(const std::string& dir);
+
+/// Where a recording at `path` keeps its frames: PATH/frames when that holds frames (a
+/// generated sequence keeps textures and gt.json beside it), else PATH itself.
+std::string frames_directory(const std::string& path);
+
 }  // namespace mn

@@ -2,7 +2,8 @@
 // marionetted as a kiosk integrator meets it: a real process on a recorded sequence,
 // real clients (marionette-client) on its Unix and TCP sockets, real signals.
 //  - @fast drops no frame, so each client's stream equals `marionette replay` on the
-//    same frames message for message (only the capture timestamps differ);
+//    same frames message for message (only the capture timestamps differ), from the
+//    daemon and from the lean daemon (no OpenCV I/O) alike;
 //  - SIGTERM stops it within a second, even while a model is being learnt;
 //  - SIGHUP reloads the config, and a bad one is refused with the running one kept;
 //  - bad config, bad source and a corrupt model file each get a clear reason;
@@ -77,16 +78,27 @@ TEST_F(Daemon, AFastReplayStreamsTheSameMessagesAsMarionetteReplayOnBothSockets)
 
   // Two ring sizes, two paths: with 90 frames the recording ends while the model is still
   // being learnt (the end waits for it, then catches up); with 20 the ring fills during
-  // acquisition and @fast waits for room (then catches up a few frames a push).
-  for (const char* ring : {"90", "20"}) {
-    SCOPED_TRACE(std::string("ring of ") + ring + " frames");
-    const std::string run = std::string("ring") + ring + "_";  // every file its own: no stale log or port
-    ChildProcess d("marionetted",
+  // acquisition and @fast waits for room (then catches up a few frames a push). And the
+  // lean daemon (frames read by libpng, no OpenCV I/O: firmware_app/replay_reader.h),
+  // which must stream the same and map none of OpenCV's imgcodecs or videoio.
+  struct Run {
+    const char* program;
+    const char* ring;
+  };
+  for (const Run& run_of : {Run{"marionetted", "90"}, Run{"marionetted", "20"}, Run{"marionetted-lean", "90"}}) {
+    const std::string program = run_of.program, ring = run_of.ring;
+    SCOPED_TRACE(program + ", ring of " + ring + " frames");
+    const std::string run = program + "_ring" + ring + "_";  // every file its own: no stale log or port
+    ChildProcess d(program,
                    {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / (run + "p.sock"), "--listen",
                     "tcp:127.0.0.1:0", "--source.wait_clients=2", "--pipeline.smooth=false",
-                    std::string("--pipeline.ring_frames=") + ring, "--server.stats_interval_s=0.5"},
+                    "--pipeline.ring_frames=" + ring, "--server.stats_interval_s=0.5"},
                    t / (run + "daemon.log"));
     ASSERT_TRUE(d.wait_for_log("waiting for 2 client", 10)) << d.log();
+    const std::string maps = read_file("/proc/" + std::to_string(d.pid()) + "/maps");
+    const bool opencv_io =
+        maps.find("libopencv_imgcodecs") != std::string::npos || maps.find("libopencv_videoio") != std::string::npos;
+    EXPECT_EQ(opencv_io, program == "marionetted") << "OpenCV's I/O libraries mapped or not, as built";
     const std::string tcp = d.tcp_address();
     ASSERT_FALSE(tcp.empty()) << d.log();
     ChildProcess unix_client("marionette-client", {"unix:" + t / (run + "p.sock"), "--out", t / (run + "unix.jsonl")},

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "common/args.h"
+#include "core/file_io.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -98,28 +99,10 @@ class VideoSource final : public FrameSource {
 
 }  // namespace
 
-std::vector<std::string> list_frame_files(const std::string& dir) {
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") files.push_back(e.path().string());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 std::unique_ptr<FrameSource> FrameSource::open(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
-    // A generated sequence keeps its frames in DIR/frames (DIR itself holds textures).
-    std::string dir = path;
-    if (fs::is_directory(fs::path(path) / "frames", ec) &&
-        !list_frame_files((fs::path(path) / "frames").string()).empty())
-      dir = (fs::path(path) / "frames").string();
-    auto files = list_frame_files(dir);
+    auto files = list_frame_files(frames_directory(path));  // (core/file_io.h)
     if (files.empty()) throw std::runtime_error(path + ": directory holds no *.png or *.jpg frames");
     return std::make_unique<DirectorySource>(std::move(files));
   }

@@ -57,7 +57,4 @@ FrameView bgr_frame_view(const cv::Mat& bgr);
 /// and the pipeline see, so that every tool feeds the tracker the same gray levels.
 cv::Mat library_gray(const cv::Mat& bgr);
 
-/// The sorted frame files of a directory (*.png, *.jpg, *.jpeg, case-insensitive).
-std::vector<std::string> list_frame_files(const std::string& dir);
-
 }  // namespace mn::tools
