@@ -328,5 +328,41 @@ TEST_F(Daemon, AWedgedCaptureStopsTheWatchdogPings) {
   d.wait(5);
 }
 
+// The daemon's resident memory on a 640x480 pipeline, sampled from /proc every 50 ms
+// through calibration, acquisition and tracking. The lean daemon (the kiosk's build: no
+// OpenCV I/O) is the one measured; its file-backed part (code and read-only data of every
+// library) and its peak are held under bounds that fail on regression.
+TEST_F(Daemon, TheLeanDaemonsResidentMemoryAt640x480) {
+  TempDir t("daemon_rss");
+  ChildProcess d(
+      "marionetted-lean",
+      {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / "p.sock", "--source.wait_clients=1"},
+      t / "daemon.log");
+  ASSERT_TRUE(d.wait_for_log("waiting for 1 client", 10)) << d.log();
+  ChildProcess client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "c.jsonl"}, t / "c.log");
+  const std::string status_path = "/proc/" + std::to_string(d.pid()) + "/status";
+  auto kib = [](const std::string& status, const std::string& key) {
+    const std::size_t at = status.find(key + ":");
+    return at == std::string::npos ? -1L : std::stol(status.substr(at + key.size() + 1));
+  };
+  long peak_rss = 0, peak_anon = 0, peak_file = 0, hwm = 0;
+  while (d.running()) {
+    const std::string st = read_file(status_path);
+    if (st.empty()) break;
+    peak_rss = std::max(peak_rss, kib(st, "VmRSS"));
+    peak_anon = std::max(peak_anon, kib(st, "RssAnon"));
+    peak_file = std::max(peak_file, kib(st, "RssFile"));
+    hwm = std::max(hwm, kib(st, "VmHWM"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(d.wait(60), 0) << d.log();
+  EXPECT_EQ(client.wait(10), 0);
+  std::printf("lean marionetted, 640x480: VmHWM %.1f MiB; sampled peaks VmRSS %.1f, RssAnon %.1f, RssFile %.1f MiB\n",
+              hwm / 1024.0, peak_rss / 1024.0, peak_anon / 1024.0, peak_file / 1024.0);
+  ASSERT_GT(hwm, 0) << "no /proc sample";
+  EXPECT_LT(peak_file, 24 * 1024) << "libraries mapped: OpenCV's I/O would add about 50 MiB";
+  EXPECT_LT(hwm, 160 * 1024) << "arena + acquisition's heap + code";
+}
+
 }  // namespace
 }  // namespace mn::testing
