@@ -25,3 +25,9 @@ add_subdirectory(fuzz)
 if(MARIONETTE_BUILD_TOOLS)
   add_subdirectory(integration)
 endif()
+# vivid: the daemon against the kernel's vivid V4L2 driver in a QEMU guest (label vivid;
+# registered only where qemu-system-x86_64 is installed).
+option(MARIONETTE_VIVID_TEST "Register the vivid test (the daemon on a real V4L2 driver, in QEMU)" ON)
+if(MARIONETTE_VIVID_TEST AND MARIONETTE_BUILD_TOOLS AND MARIONETTE_BUILD_FIRMWARE_APP)
+  add_subdirectory(vivid)
+endif()

@@ -404,7 +404,20 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
     const int h = held_;
     held_ = -1;
     if (const int r = queue(h); r < 0) {
-      lost(r == -ENODEV ? "the device is gone (ENODEV: unplugged?)" : "VIDIOC_QBUF: " + errno_text(r));
+      std::string reason;
+      if (r == -EIO) {
+        // The driver's queue failed (vb2_queue_error): QBUF and DQBUF fail until the
+        // stream is stopped, so restart it; only when that fails, reopen.
+        ++counters_.io_errors;
+        say(Level::kWarning, "VIDIOC_QBUF: input/output error (the driver's queue failed): restarting the stream");
+        if (restart_stream(&reason)) {
+          *why = settings_.device + ": I/O error";
+          return Source::Next::kRetry;
+        }
+      }
+      lost(r == -ENODEV      ? "the device is gone (ENODEV: unplugged?)"
+           : !reason.empty() ? reason
+                             : "VIDIOC_QBUF: " + errno_text(r));
       *why = settings_.device + ": lost";
       return Source::Next::kRetry;
     }

@@ -128,6 +128,7 @@ class FakeDevice final : public Device {
       }
       case VIDIOC_QBUF: {
         auto* b = static_cast<v4l2_buffer*>(arg);
+        if (c_->qbuf_errors > 0 && c_->streaming) return --c_->qbuf_errors, -EIO;  // a failed queue
         if (b->index >= c_->buffers.size()) return -EINVAL;
         if (std::find(c_->queued.begin(), c_->queued.end(), b->index) != c_->queued.end()) return -EINVAL;
         c_->queued.push_back(b->index);

@@ -39,7 +39,8 @@ struct FakeCamera {
   int enomem_above = 0;                     // REQBUFS for more than this fails with ENOMEM (0: never)
   bool timeperframe = true;                 // G_PARM says the rate can be set
   std::uint32_t timestamp_flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC;
-  int open_error = 0;  // open fails with this errno (0: it opens)
+  int open_error = 0;   // open fails with this errno (0: it opens)
+  int qbuf_errors = 0;  // the next this many QBUFs while streaming fail with EIO (a failed queue)
 
   std::deque<Step> script;
   std::int64_t now_us = 1000000000;  // the clock the capture reads (fake time)

@@ -288,6 +288,22 @@ TEST(V4l2Capture, EioRequeuesTheBufferAndManyInARowRestartTheStream) {
   EXPECT_EQ(r.cam.queued.size(), 3u);
 }
 
+TEST(V4l2Capture, AQueueThatFailsOnQbufRestartsTheStreamNotTheDevice) {
+  Rig r(settings());
+  ASSERT_TRUE(r.open());
+  r.cam.frames(1);
+  CapturedFrame f;
+  ASSERT_GT(r.next_frame(&f), 0);
+  r.cam.qbuf_errors = 1;  // as vivid's inject_fatal_streaming_error: the held buffer's QBUF fails
+  r.cam.frames(1);
+  ASSERT_GT(r.next_frame(&f), 0);
+  EXPECT_EQ(r.capture->counters().io_errors, 1);
+  EXPECT_EQ(r.cam.streamons, 2);  // restarted
+  EXPECT_EQ(r.cam.opens, 1);      // not reopened
+  EXPECT_EQ(r.capture->counters().reopens, 0);
+  EXPECT_TRUE(r.said("VIDIOC_QBUF: input/output error (the driver's queue failed): restarting the stream"));
+}
+
 TEST(V4l2Capture, KeepsMonotonicTimestampsAndRestampsOthers) {
   Rig r(settings());
   ASSERT_TRUE(r.open());
