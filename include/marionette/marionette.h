@@ -101,7 +101,8 @@ typedef struct mn_config {
   int api_version;            /* MN_API_VERSION, set by mn_config_init */
   int width, height;          /* the camera's frame size in pixels (both required, even) */
   int window_frames;          /* the calibration window, frames (default 60; at least 9) */
-  int ring_frames;            /* frames kept while the model is being learnt (default 90) */
+  int ring_frames;            /* frames kept while the model is being learnt (default 90: 3 s at 30 fps;
+                                 each costs about width x height bytes of the arena) */
   mn_ring_policy ring_policy; /* default MN_RING_DROP_OLDEST */
   int catch_up_per_frame;     /* catching up, the ring drains by this many frames a push (default 3, >= 1) */
   int particles;              /* particle filter size (default 160) */

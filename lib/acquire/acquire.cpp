@@ -36,17 +36,20 @@ AcquireResult fail(AcquireResult r, Failure f, std::string why) {
 }
 
 // The frames' brightness and change, to refuse windows no segmentation can use.
-Failure check_window(const FrameWindow& w, int need, std::string* why) {
+// Colour is needed at the reference frame `ref` only; elsewhere it may be absent.
+Failure check_window(const FrameWindow& w, int need, int ref, std::string* why) {
   if (w.size() < need || w.rgb.size() != w.gray.size()) {
     *why = "need at least " + std::to_string(need) + " frames, got " + std::to_string(w.size());
     return Failure::kTooFewFrames;
   }
-  for (int t = 0; t < w.size(); ++t)
-    if (w.gray[t].size() != w.gray[0].size() || w.gray[t].type() != CV_8UC1 || w.rgb[t].size() != w.gray[0].size() ||
-        w.rgb[t].type() != CV_8UC3) {
+  for (int t = 0; t < w.size(); ++t) {
+    const bool colour_ok =
+        (t != ref && w.rgb[t].empty()) || (w.rgb[t].size() == w.gray[0].size() && w.rgb[t].type() == CV_8UC3);
+    if (w.gray[t].size() != w.gray[0].size() || w.gray[t].type() != CV_8UC1 || !colour_ok) {
       *why = "frame " + std::to_string(w.first_index + t) + " differs in size or type from the first";
       return Failure::kFramesDiffer;
     }
+  }
   double mean = 0, stddev_sum = 0, change = 0;
   for (int t = 0; t < w.size(); ++t) {
     cv::Scalar m, s;
@@ -194,6 +197,12 @@ void merge_equal_layers(const FrameWindow& w, int ref, const LayerPass& fwd, con
 
 }  // namespace
 
+int reference_position(const AcquireOptions& o, int window_frames) {
+  const int nf = std::max(1, o.nf);
+  const int ref = o.reference >= 0 ? o.reference : std::min(10, window_frames / 2);
+  return std::max(nf, std::min(ref, window_frames - 1 - nf));  // (a window too short is refused anyway)
+}
+
 AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   auto report = [&](const char* stage, double done) {
@@ -202,11 +211,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   AcquireResult r;
   std::string why;
   const int nf = std::max(1, o.nf);
-  if (Failure f = check_window(w, 2 * nf + 1, &why); f != Failure::kNone) return fail(std::move(r), f, why);
-
   const int T = w.size();
-  int ref = o.reference >= 0 ? o.reference : std::min(10, T / 2);
-  ref = std::clamp(ref, nf, T - 1 - nf);
+  const int ref = reference_position(o, T);
+  if (Failure f = check_window(w, 2 * nf + 1, ref, &why); f != Failure::kNone) return fail(std::move(r), f, why);
   const int t0 = std::max(0, ref - std::max(nf, o.track_half_span));
   const int t1 = std::min(T - 1, ref + std::max(nf, o.track_half_span));
 

@@ -83,8 +83,15 @@ struct AcquireResult {
   bool ok() const { return failure == Failure::kNone; }
 };
 
+/// The window position of the reference frame I_0 that acquire_model() uses for a
+/// window of `window_frames` frames. It is the only frame whose colour any stage reads
+/// (the EM's colour term, link colours and textures, colour parts), so a caller that
+/// keeps frames compactly needs RGB for this one alone (window.h).
+int reference_position(const AcquireOptions& o, int window_frames);
+
 /// Learns the model of the window's subject. Never throws for bad video: the result
-/// carries the failure and its reason.
+/// carries the failure and its reason. w.rgb[t] may be empty except at
+/// reference_position(o, w.size()).
 AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o);
 
 }  // namespace mn::acquire

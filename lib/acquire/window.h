@@ -16,6 +16,9 @@
 namespace mn::acquire {
 
 /// Calibration frames: 8-bit gray (CV_8UC1) for motion, RGB (CV_8UC3, R G B order) for colour.
+/// Every stage reads colour at the reference frame alone (acquire.h, reference_position),
+/// so rgb[t] may be an empty Mat at every other position: the pipeline keeps its window
+/// that way (gray is a quarter of gray + RGB). rgb has one entry per frame either way.
 struct FrameWindow {
   std::vector<cv::Mat> gray;
   std::vector<cv::Mat> rgb;

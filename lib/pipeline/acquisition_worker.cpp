@@ -18,10 +18,9 @@ AcquisitionResult run_acquisition(const AcquisitionJob& job) {
   try {
     acquire::FrameWindow w;
     w.first_index = job.window.front()->frame;
-    for (const FrameSlot* s : job.window) {
-      w.gray.push_back(s->gray);
-      w.rgb.push_back(s->rgb);
-    }
+    for (const FrameSlot* s : job.window) w.gray.push_back(s->gray);
+    w.rgb.resize(job.window.size());  // empty but at the reference frame: no stage reads them
+    w.rgb[static_cast<std::size_t>(acquire::reference_position(job.acquire, w.size()))] = job.reference_rgb;
     acquire::AcquireOptions options = job.acquire;
     if (job.cancel) {
       // Acquisition reports each stage as it starts: the place to stop when asked to.

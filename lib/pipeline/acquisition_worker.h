@@ -24,7 +24,10 @@
 namespace mn::pipeline {
 
 struct AcquisitionJob {
-  std::vector<const FrameSlot*> window;  // consecutive frames, oldest first
+  std::vector<const FrameSlot*> window;  // consecutive frames, oldest first, gray
+  // The colour of window[acquire::reference_position(acquire, window.size())]: the one
+  // frame acquisition reads in colour (frame_slots.h).
+  cv::Mat reference_rgb;
   acquire::AcquireOptions acquire;
   track::TrackerConfig tracker;
   const std::atomic<bool>* cancel = nullptr;  // when set, the job stops at the next stage

@@ -26,16 +26,22 @@ bool carve_plane(Arena* a, int width, int height, int channels, cv::Mat* out) {
 
 }  // namespace
 
-std::size_t FrameSlots::bytes_required(int width, int height, int window, int ring) {
-  const std::size_t full = plane_bytes(width, height, 1) + plane_bytes(width, height, 3);
-  return full * static_cast<std::size_t>(1 + window) + plane_bytes(width, height, 1) * static_cast<std::size_t>(ring);
+FrameMemory FrameSlots::bytes_required(int width, int height, int window, int ring) {
+  const std::size_t gray = plane_bytes(width, height, 1), rgb = plane_bytes(width, height, 3);
+  FrameMemory m;
+  m.current = gray + rgb;
+  m.window = gray * static_cast<std::size_t>(window);
+  m.reference_rgb = rgb;
+  m.ring = gray * static_cast<std::size_t>(ring);
+  return m;
 }
 
 bool FrameSlots::carve(Arena* a, int width, int height, int window_frames, int ring_frames) {
   if (!carve_plane(a, width, height, 1, &current_gray) || !carve_plane(a, width, height, 3, &current_rgb)) return false;
   window.assign(static_cast<std::size_t>(window_frames), FrameSlot{});
   for (FrameSlot& s : window)
-    if (!carve_plane(a, width, height, 1, &s.gray) || !carve_plane(a, width, height, 3, &s.rgb)) return false;
+    if (!carve_plane(a, width, height, 1, &s.gray)) return false;
+  if (!carve_plane(a, width, height, 3, &reference_rgb)) return false;
   ring_slots.assign(static_cast<std::size_t>(ring_frames), FrameSlot{});
   for (FrameSlot& s : ring_slots)
     if (!carve_plane(a, width, height, 1, &s.gray)) return false;

@@ -36,14 +36,19 @@ PipelineConfig normalised(PipelineConfig c) {
 Pipeline::Pipeline(const PipelineConfig& config, MessageSink sink, Arena* arena)
     : cfg_(normalised(config)), sink_(std::move(sink)), arena_(arena), smoother_(config.smoothing) {
   smoother_.set_enabled(cfg_.smooth);
+  window_reference_ = acquire::reference_position(cfg_.acquire, cfg_.window_frames);
   if (cfg_.background_acquisition) worker_ = std::make_unique<AcquisitionWorker>();
 }
 
 Pipeline::~Pipeline() = default;
 
-std::size_t Pipeline::memory_required(const PipelineConfig& config, int width, int height) {
+FrameMemory Pipeline::memory_breakdown(const PipelineConfig& config, int width, int height) {
   const PipelineConfig c = normalised(config);
   return FrameSlots::bytes_required(width, height, c.window_frames, c.ring_frames);
+}
+
+std::size_t Pipeline::memory_required(const PipelineConfig& config, int width, int height) {
+  return memory_breakdown(config, width, height).total();
 }
 
 bool Pipeline::reserve(int width, int height, std::string* why) {
@@ -213,9 +218,11 @@ void Pipeline::collect(int frame, std::int64_t t_us) {
     window_count_ = 0;
     set_state(State::kCalibrating, 0.0, "frames were lost: the calibration starts again");
   }
-  FrameSlot& b = slots_.window[static_cast<std::size_t>(window_count_++)];
+  FrameSlot& b = slots_.window[static_cast<std::size_t>(window_count_)];
   slots_.current_gray.copyTo(b.gray);
-  slots_.current_rgb.copyTo(b.rgb);
+  // Acquisition reads colour at the reference frame alone: the others keep their gray.
+  if (window_count_ == window_reference_) slots_.current_rgb.copyTo(slots_.reference_rgb);
+  ++window_count_;
   b.frame = frame;
   b.t_us = t_us;
   const int n = window_count_;
@@ -306,6 +313,7 @@ void Pipeline::begin_acquisition() {
   discard_ring();  // (empty: every way into CALIBRATING empties it; kept so by construction)
   AcquisitionJob job;
   for (int i = 0; i < window_count_; ++i) job.window.push_back(&slots_.window[static_cast<std::size_t>(i)]);
+  job.reference_rgb = slots_.reference_rgb;
   job.acquire = cfg_.acquire;
   job.tracker = cfg_.tracker;
   window_count_ = 0;

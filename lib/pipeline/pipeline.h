@@ -44,7 +44,7 @@ struct PipelineConfig {
   acquire::AcquireOptions acquire;
   track::TrackerConfig tracker;
   bool background_acquisition = false;  // learn the model on a worker thread
-  int ring_frames = 90;                 // ... keeping this many frames meanwhile (3 s at 30 fps)
+  int ring_frames = 90;                 // ... keeping this many frames meanwhile (3 s at 30 fps; README, Memory)
   bool ring_block = false;              // a full ring makes push() wait, instead of dropping its oldest frame
   int catch_up_per_frame = 3;           // catching up, the ring drains by this many frames a push (>= 1)
 };
@@ -70,8 +70,9 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  /// The frame memory for width x height frames with this config, in bytes.
+  /// The frame memory for width x height frames with this config, in bytes, and what it holds.
   static std::size_t memory_required(const PipelineConfig& config, int width, int height);
+  static FrameMemory memory_breakdown(const PipelineConfig& config, int width, int height);
 
   /// Fixes the frame size and carves the frame memory now, rather than at the first frame.
   bool reserve(int width, int height, std::string* why);
@@ -164,6 +165,7 @@ class Pipeline {
   int width_ = 0, height_ = 0;
   bool hello_sent_ = false;
   int window_count_ = 0;      // how many window slots hold the window being collected
+  int window_reference_ = 0;  // the slot whose colour acquisition reads (frame_slots.h)
   double window_motion_ = 0;  // the largest share of the picture changed since its first frame
   long last_frame_ = -1;
   Model model_;

@@ -103,7 +103,7 @@ TEST(ApiTracker, ConfigIsCheckedBeforeAnythingIsAllocated) {
   size_t bytes = 0;
   mn_config c = SmallConfig();
   ASSERT_EQ(mn_memory_required(&c, &bytes), MN_OK);
-  EXPECT_GT(bytes, static_cast<size_t>(kW * kH * 4 * 12)) << "the window's frames are in the arena";
+  EXPECT_GT(bytes, static_cast<size_t>(kW * kH * (12 + 8))) << "the window's and the ring's frames are in the arena";
   mn_config bad = c;
   bad.width = 0;
   EXPECT_EQ(mn_memory_required(&bad, &bytes), MN_ERROR_INVALID_ARGUMENT);
@@ -120,6 +120,20 @@ TEST(ApiTracker, ConfigIsCheckedBeforeAnythingIsAllocated) {
   mn_tracker* t = reinterpret_cast<mn_tracker*>(1);
   EXPECT_EQ(mn_tracker_create(&bad, nullptr, 0, &t), MN_ERROR_VERSION_MISMATCH);
   EXPECT_EQ(t, nullptr) << "*out is NULL on failure";
+}
+
+// The kiosk board's budget is 48 MiB for the arena and the code. At 640x480 with the
+// defaults the arena is 47.0 MiB (98.9 before the calibration window was kept in gray
+// with one colour frame): the window 17.6, the ring 26.4, the reference frame's colour
+// and the frame being pushed 2.1, the message queue 1. It must not grow back.
+TEST(ApiTracker, TheDefaultArenaAt640x480StaysWithinTheKioskBudget) {
+  mn_config c;
+  mn_config_init(&c);
+  c.width = 640;
+  c.height = 480;
+  size_t bytes = 0;
+  ASSERT_EQ(mn_memory_required(&c, &bytes), MN_OK);
+  EXPECT_LE(bytes, static_cast<size_t>(47.5 * 1048576)) << bytes / 1048576.0 << " MiB";
 }
 
 TEST(ApiTracker, RunsInTheCallersArenaAndRefusesOneTooSmall) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -164,6 +165,17 @@ TEST(Replay, GivesAPoseForEveryFrameTheCalibrationWindowIncluded) {
     EXPECT_EQ(l["frame"].get<int>(), frame++) << "poses out of frame order";
   }
   EXPECT_EQ(frame, 90) << "one pose per frame, the 60 calibration frames included";
+  // The pipeline keeps its window in gray with the reference frame's colour alone
+  // (pipeline/frame_slots.h); acquisition given all 60 frames in colour learns the same
+  // model, byte for byte, textures included.
+  std::filesystem::create_directories(d / "acq");
+  const RunResult a = run_marionette({"acquire", d / "seq", "--out", d / "acq/model.json", "--quiet"});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(read_file(d / "acq/model.json"), read_file(d / "model.json"));
+  for (int i = 0; std::filesystem::exists(d / ("link" + std::to_string(i) + ".png")); ++i)
+    EXPECT_EQ(read_file(d / ("acq/link" + std::to_string(i) + ".png")),
+              read_file(d / ("link" + std::to_string(i) + ".png")))
+        << "link " << i;
   const RunResult e = run_marionette(
       {"eval", "--gt", d / "seq/gt.json", "--model", d / "model.json", "--poses", d / "messages.jsonl", "--json"});
   ASSERT_EQ(e.exit_code, 0) << e.err;

@@ -208,5 +208,39 @@ TEST(PipelineBackground, TheFrameMemoryComesFromTheGivenArena) {
   EXPECT_GT(enough.used(), need * 9 / 10);
 }
 
+// The frame memory at the kiosk's 640x480 with the defaults the C API and the daemon
+// run (background acquisition): the window and the ring in gray, one RGB plane for the
+// window's reference frame (the one frame acquisition reads in colour) and the frame
+// being pushed. It was 97.9 MiB while every window frame kept its RGB too.
+TEST(PipelineMemory, TheDefault640x480WindowKeepsGrayAndOneColourFrame) {
+  PipelineConfig cfg;
+  cfg.background_acquisition = true;
+  const FrameMemory m = Pipeline::memory_breakdown(cfg, 640, 480);
+  const std::size_t gray = 640 * 480, rgb = 3 * gray, slack = 128;  // each plane's alignment
+  EXPECT_LE(m.window, static_cast<std::size_t>(cfg.window_frames) * (gray + slack)) << "the window keeps gray alone";
+  EXPECT_LE(m.reference_rgb, rgb + slack) << "and one frame's colour";
+  EXPECT_LE(m.ring, static_cast<std::size_t>(cfg.ring_frames) * (gray + slack));
+  EXPECT_LE(m.current, gray + rgb + 2 * slack);
+  EXPECT_EQ(m.total(), Pipeline::memory_required(cfg, 640, 480));
+  EXPECT_LE(m.total(), static_cast<std::size_t>(46.1 * 1048576)) << m.total() / 1048576.0 << " MiB";
+}
+
+TEST(PipelineMemory, TheCarvedPlanesAreWhatTheBreakdownSays) {
+  PipelineConfig cfg;
+  cfg.window_frames = 12;
+  cfg.background_acquisition = true;
+  cfg.ring_frames = 5;
+  const std::size_t need = Pipeline::memory_required(cfg, 64, 48);
+  Arena arena(need);
+  Recorder rec;
+  Pipeline p(cfg, rec.sink(), &arena);
+  std::string why;
+  ASSERT_TRUE(p.reserve(64, 48, &why)) << why;
+  EXPECT_LE(arena.used(), need);
+  // One plane's alignment at most is left over per plane (12 + 5 + 1 gray, 2 RGB).
+  EXPECT_GE(arena.used() + 20 * 64, need);
+  EXPECT_EQ(p.ring_free(), 5);
+}
+
 }  // namespace
 }  // namespace mn::pipeline
