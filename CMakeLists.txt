@@ -9,6 +9,10 @@ option(MARIONETTE_BUILD_TOOLS "Build the marionette host CLI" ON)
 option(MARIONETTE_BUILD_FIRMWARE_APP "Build marionetted, the kiosk daemon" ON)
 option(MARIONETTE_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(MARIONETTE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The library needs OpenCV's core, imgproc and video only; the tools, marionetted's replay
+# source and some tests also read and write pictures and videos (imgcodecs, videoio). OFF:
+# the library and its tests without those (the arm64 cross build: toolchain/README.md).
+option(MARIONETTE_OPENCV_IO "Build what needs OpenCV imgcodecs and videoio (the tools, marionetted)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,7 +35,13 @@ include(cmake/MarionetteWarnings.cmake)
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc video imgcodecs videoio)
+if(MARIONETTE_OPENCV_IO)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc video imgcodecs videoio)
+elseif(MARIONETTE_BUILD_TOOLS)
+  message(FATAL_ERROR "MARIONETTE_BUILD_TOOLS needs MARIONETTE_OPENCV_IO (OpenCV imgcodecs, videoio)")
+else()
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc video)
+endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)

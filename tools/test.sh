@@ -4,7 +4,8 @@
 #   1. the format check (clang-format),
 #   2. the Release build with warnings as errors, and every test (unit, api, fuzz corpus
 #      replays, integration: the CLI and the daemon, the soak included),
-#   3. the unit, API and fuzz-corpus tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+#   3. the unit, API and fuzz-corpus tests again under AddressSanitizer + UndefinedBehaviorSanitizer,
+#   4. the arm64 cross build and its unit tests under qemu-aarch64 (tools/test-aarch64.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${JOBS:-$(nproc)}
@@ -24,3 +25,6 @@ cmake --preset asan
 cmake --build --preset asan -j "$JOBS"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset asan -j "$JOBS"
+
+echo "== arm64 cross build and unit tests under qemu-aarch64"
+tools/test-aarch64.sh

@@ -40,14 +40,9 @@ using MF = hn::Mask<DF>;
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
 // Where a vector of points falls in a plane: the 2x2 neighbourhood's top-left index,
-// the fractions, and which lanes are inside.
-struct Footprint {
-  VI index;
-  VF fx, fy;
-  MF inside;
-};
-
-HWY_INLINE Footprint Locate(const PlaneF& p, VF qx, VF qy) {
+// the fractions, and which lanes are inside. Out-parameters, not a struct: SVE vectors
+// and masks are sizeless and cannot be members.
+HWY_INLINE void Locate(const PlaneF& p, VF qx, VF qy, VI* index, VF* fx, VF* fy, MF* inside_out) {
   const DF df;
   const DI di;
   const VF zero = hn::Zero(df);
@@ -59,23 +54,21 @@ HWY_INLINE Footprint Locate(const PlaneF& p, VF qx, VF qy) {
   qy = hn::IfThenElseZero(inside, qy);
   const VI x0 = hn::Min(hn::ConvertTo(di, qx), hn::Set(di, p.width - 2));
   const VI y0 = hn::Min(hn::ConvertTo(di, qy), hn::Set(di, p.height - 2));
-  Footprint f;
-  f.fx = hn::Sub(qx, hn::ConvertTo(df, x0));
-  f.fy = hn::Sub(qy, hn::ConvertTo(df, y0));
-  f.index = hn::Add(hn::Mul(y0, hn::Set(di, static_cast<std::int32_t>(p.stride))), x0);
-  f.inside = inside;
-  return f;
+  *fx = hn::Sub(qx, hn::ConvertTo(df, x0));
+  *fy = hn::Sub(qy, hn::ConvertTo(df, y0));
+  *index = hn::Add(hn::Mul(y0, hn::Set(di, static_cast<std::int32_t>(p.stride))), x0);
+  *inside_out = inside;
 }
 
-HWY_INLINE VF Sample(const PlaneF& p, const Footprint& f) {
+HWY_INLINE VF Sample(const PlaneF& p, VI index, VF fx, VF fy) {
   const DF df;
   const float* r0 = p.data;
   const float* r1 = p.data + p.stride;
-  const VF v00 = hn::GatherIndex(df, r0, f.index), v01 = hn::GatherIndex(df, r0 + 1, f.index);
-  const VF v10 = hn::GatherIndex(df, r1, f.index), v11 = hn::GatherIndex(df, r1 + 1, f.index);
-  const VF top = hn::MulAdd(f.fx, hn::Sub(v01, v00), v00);
-  const VF bottom = hn::MulAdd(f.fx, hn::Sub(v11, v10), v10);
-  return hn::MulAdd(f.fy, hn::Sub(bottom, top), top);
+  const VF v00 = hn::GatherIndex(df, r0, index), v01 = hn::GatherIndex(df, r0 + 1, index);
+  const VF v10 = hn::GatherIndex(df, r1, index), v11 = hn::GatherIndex(df, r1 + 1, index);
+  const VF top = hn::MulAdd(fx, hn::Sub(v01, v00), v00);
+  const VF bottom = hn::MulAdd(fx, hn::Sub(v11, v10), v10);
+  return hn::MulAdd(fy, hn::Sub(bottom, top), top);
 }
 
 // ------------------------------------------------------------------ E-step residual term
@@ -86,10 +79,13 @@ HWY_INLINE void LoglikBlock(const float* ref, float x0, float cx, float cy, cons
   const VF x = hn::Add(hn::Iota(df, 0.0f), hn::Set(df, x0));
   const VF qx = hn::MulAdd(hn::Set(df, m.a11), x, hn::Set(df, cx));
   const VF qy = hn::MulAdd(hn::Set(df, m.a21), x, hn::Set(df, cy));
-  const Footprint f = Locate(frame, qx, qy);
-  const VF r = hn::Sub(hn::LoadU(df, ref), Sample(frame, f));
+  VI index;
+  VF fx, fy;
+  MF inside;
+  Locate(frame, qx, qy, &index, &fx, &fy, &inside);
+  const VF r = hn::Sub(hn::LoadU(df, ref), Sample(frame, index, fx, fy));
   const VF ll = hn::NegMulAdd(hn::Set(df, inv2s2), hn::Mul(r, r), hn::Set(df, log_norm));
-  const VF add = hn::IfThenElse(f.inside, ll, hn::Set(df, outlier_log));
+  const VF add = hn::IfThenElse(inside, ll, hn::Set(df, outlier_log));
   hn::StoreU(hn::Add(hn::LoadU(df, out), add), df, out);
 }
 
@@ -144,13 +140,16 @@ HWY_INLINE void HuberStep(const PlaneF& frame, const AffineF& m, float c, VF x, 
   const DF df;
   VF qx, qy;
   Warp(m, x, y, &qx, &qy);
-  const Footprint f = Locate(frame, qx, qy);
-  const VF r = hn::Sub(value, Sample(frame, f));
+  VI index;
+  VF fx, fy;
+  MF inside;
+  Locate(frame, qx, qy, &index, &fx, &fy, &inside);
+  const VF r = hn::Sub(value, Sample(frame, index, fx, fy));
   const VF a = hn::Abs(r);
   const VF vc = hn::Set(df, c);
   const VF quad = hn::Mul(hn::Set(df, 0.5f), hn::Mul(r, r));
   const VF lin = hn::Mul(vc, hn::NegMulAdd(hn::Set(df, 0.5f), vc, a));
-  const VF wi = hn::IfThenElseZero(f.inside, w);
+  const VF wi = hn::IfThenElseZero(inside, w);
   cost = hn::MulAdd(wi, hn::IfThenElse(hn::Le(a, vc), quad, lin), cost);
   weight = hn::Add(weight, wi);
   sq = hn::MulAdd(wi, hn::Mul(r, r), sq);
@@ -197,17 +196,20 @@ HWY_INLINE void NormalStep(const PlaneF& image, const PlaneF& gx, const PlaneF& 
   const DF df;
   VF qx, qy;
   Warp(m, x, y, &qx, &qy);
-  const Footprint f = Locate(image, qx, qy);
-  const VF r = hn::Sub(value, Sample(image, f));
-  const VF dx = Sample(gx, f), dy = Sample(gy, f);
+  VI index;
+  VF fx, fy;
+  MF inside;
+  Locate(image, qx, qy, &index, &fx, &fy, &inside);
+  const VF r = hn::Sub(value, Sample(image, index, fx, fy));
+  const VF dx = Sample(gx, index, fx, fy), dy = Sample(gy, index, fx, fy);
   const VF a = hn::Abs(r);
   const VF vc = hn::Set(df, c);
   // min(1, c / |r|), never dividing by zero.
   const VF irls = hn::IfThenElse(hn::Le(a, vc), hn::Set(df, 1.0f), hn::Div(vc, hn::Max(a, vc)));
-  const VF wi = hn::IfThenElseZero(f.inside, hn::Mul(w, irls));
+  const VF wi = hn::IfThenElseZero(inside, hn::Mul(w, irls));
   // Outside lanes may hold any coordinate (NaN too): zeroed, so that 0 weight stays 0.
-  x = hn::IfThenElseZero(f.inside, x);
-  y = hn::IfThenElseZero(f.inside, y);
+  x = hn::IfThenElseZero(inside, x);
+  y = hn::IfThenElseZero(inside, y);
   // J = (dx x, dx y, dy x, dy y, dx, dy); H's lower triangle row by row, then g.
   const VF j0 = hn::Mul(dx, x), j1 = hn::Mul(dx, y), j2 = hn::Mul(dy, x), j3 = hn::Mul(dy, y);
   const VF w0 = hn::Mul(wi, j0), w1 = hn::Mul(wi, j1), w2 = hn::Mul(wi, j2), w3 = hn::Mul(wi, j3);

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "../expect_targets.h"
+
 namespace mn {
 namespace {
 
@@ -411,6 +413,7 @@ TEST(PixelFormatTargets, CompiledAndExercised) {
   RecordProperty("compiled_targets", compiled);
   RecordProperty("exercised_targets", exercised);
   EXPECT_FALSE(exercised.empty());
+  mn::test::expect_exercised_targets(exercised);
 }
 
 // ------------------------------------------------------------------ errors

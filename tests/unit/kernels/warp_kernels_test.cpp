@@ -9,9 +9,12 @@
 #include <hwy/tests/hwy_gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "../expect_targets.h"
 
 namespace mn::kernels {
 namespace {
@@ -201,7 +204,9 @@ TEST(WarpKernelsTargets, CompiledAndExercised) {
   for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) exercised += std::string(" ") + hwy::TargetName(t);
   RecordProperty("compiled", compiled);
   RecordProperty("exercised", exercised);
+  std::printf("[ targets  ] compiled:%s\n[ targets  ] exercised on this CPU:%s\n", compiled.c_str(), exercised.c_str());
   EXPECT_FALSE(exercised.empty());
+  mn::test::expect_exercised_targets(exercised);
 }
 
 }  // namespace
