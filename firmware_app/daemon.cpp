@@ -295,6 +295,9 @@ struct Daemon {
     mc.particles = cfg.particles;
     mc.smooth = cfg.smooth ? 1 : 0;
     mc.recalibrate_after_lost = cfg.recalibrate_after_lost;
+    // Every message goes to the callback below, never to the polling queue: the least
+    // the API takes (4 KiB) instead of its 1 MiB default, out of a kiosk's arena.
+    mc.message_queue_bytes = 4096;
     std::size_t arena = 0;
     mn_status s = mn_memory_required(&mc, &arena);
     if (s == MN_OK) s = mn_tracker_create(&mc, nullptr, 0, &tracker);
