@@ -764,10 +764,13 @@ TEST(DaemonFault, CommandFromAnotherUserIsRefused) {
 // Clients that vanish mid-message, 400 times during one run (connect, read a few bytes or
 // send half a command, close; some with an RST, some after shutting their side): the
 // daemon stays up, and once they are gone its fds are back to what they were early in
-// the run and its RSS within 5 MiB of it. Paced at 50 fps so that the run outlasts them.
+// the run and its RSS within 5 MiB of it. Paced at 25 fps so that the run outlasts them
+// (12 s), and well inside what the daemon keeps up with: a paced recording skips the
+// frames it is late for, as a camera drops them, and this test counts every pose (at 50
+// fps a 640x480 PNG's decoding, 12.8 ms here, plus tracking left no margin on 2 cores).
 TEST(DaemonFault, VanishingClientsLeakNeitherFdsNorMemory) {
   TempDir dir("daemon_vanish");
-  Daemon d(dir.path(), DaemonArgs(dir / "d.sock", false, {"--source.wait_clients=1", "--source.fps=50"}));
+  Daemon d(dir.path(), DaemonArgs(dir / "d.sock", false, {"--source.wait_clients=1", "--source.fps=25"}));
   const int port = d.TcpPort();
   ASSERT_GT(port, 0) << d.Log();
   Client reader(ConnectUnix(dir / "d.sock"), true);
