@@ -42,11 +42,6 @@ std::string json_escaped(const std::string& text) {
   return out;
 }
 
-std::int64_t system_monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
 void system_sleep_us(std::int64_t us) {
   if (us <= 0) return;
   timespec ts{static_cast<time_t>(us / 1000000), static_cast<long>(us % 1000000) * 1000};
@@ -114,7 +109,7 @@ Capture::Capture(std::unique_ptr<Device> device, CaptureSettings settings, Event
       clock_(std::move(clock)),
       buffers_(new Buffer[kMaxBuffers]),
       device_json_(json_escaped(settings_.device)) {
-  if (!clock_.now_us) clock_.now_us = system_monotonic_us;
+  if (!clock_.now_us) clock_.now_us = monotonic_us;  // (clock.cpp, the daemon's one clock)
   if (!clock_.sleep_us) clock_.sleep_us = system_sleep_us;
   reopen_delay_ms_ = settings_.reopen_initial_ms;
 }
