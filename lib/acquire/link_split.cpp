@@ -85,15 +85,19 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
             [&](int a, int b) { return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA); });
   if (failing_parts.size() > 3) failing_parts.resize(3);
   // The candidates: the failing regions, then (on links the size of a limb, not the
-  // background) the regions of one colour, whose support stays as the colour drew it.
+  // background) the regions of one colour, whose support stays as the colour drew it,
+  // and the far ends of a long support, whose support the motions then redraw.
   struct Candidate {
     cv::Mat mask;
     bool fixed_support;
   };
   std::vector<Candidate> candidates;
   for (int c : failing_parts) candidates.push_back({cc == c, false});
-  if (o.colour_candidates && cv::countNonZero(link.mask) <= o.colour_max_link_share * link.mask.total())
+  const bool limb_sized = cv::countNonZero(link.mask) <= o.colour_max_link_share * link.mask.total();
+  if (o.colour_candidates && limb_sized)
     for (cv::Mat& m : colour_parts(w.rgb[ref], link.mask, min_area, o.colour)) candidates.push_back({m, true});
+  if (o.hinge_candidates && limb_sized && !pseudo)
+    for (cv::Mat& m : hinge_parts(link.mask, min_area, o.hinge)) candidates.push_back({m, false});
 
   for (const Candidate& candidate : candidates) {
     // Alternate between the part's motion over the window (estimated like any link's)

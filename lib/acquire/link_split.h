@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "acquire/colour_parts.h"
+#include "acquire/hinge_parts.h"
 #include "acquire/links.h"
 #include "acquire/trace.h"
 #include "acquire/window.h"
@@ -37,6 +38,8 @@ struct SplitOptions {
   bool colour_candidates = true;       // also try the link's one-colour regions (colour_parts.h)
   double colour_max_link_share = 0.1;  // ... on links of at most this share of the image (not the background)
   ColourPartOptions colour;
+  bool hinge_candidates = true;  // ... and, on those links, the far ends of a long support (hinge_parts.h)
+  HingePartOptions hinge;
   int max_splits = 6;  // in all, a guard against runaway splitting of a noisy window
   TraceFn trace;       // why each candidate part was taken or not; may be empty
 };

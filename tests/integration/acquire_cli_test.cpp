@@ -111,6 +111,10 @@ INSTANTIATE_TEST_SUITE_P(
                       SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 1.5, true},
                       SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 1.5, true},
                       SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 1.5, true},
+                      // Same sleeve: 4 of 4 is the target; 3 px keeps the joints honest.
+                      SceneCase{"same_sleeve_seed1", {"upper-body", "--same-sleeve"}, 4, 3.0, 0, false},
+                      SceneCase{"same_sleeve_seed2", {"upper-body", "--same-sleeve", "--seed", "2"}, 4, 3.0, 0, false},
+                      SceneCase{"same_sleeve_seed4", {"upper-body", "--same-sleeve", "--seed", "4"}, 4, 3.0, 0, false},
                       SceneCase{"walker_leg_seed1", {"walker-leg"}, 1, 2.0, 0, false},
                       SceneCase{"walker_leg_seed2", {"walker-leg", "--seed", "2"}, 1, 2.0, 0, false},
                       SceneCase{"walker_leg_seed3", {"walker-leg", "--seed", "3"}, 1, 2.0, 0, false},
