@@ -56,7 +56,7 @@ void drop_runaway_frames(int ref, const Vec2& centre, const SplitOptions& o, Mot
 
 // Tries to split one part off link `i`; true when it did.
 bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions& o, const LinkMotionOptions& mo,
-                std::size_t i, bool pseudo, std::vector<Link>* links) {
+                double noise_floor, std::size_t i, bool pseudo, std::vector<Link>* links) {
   const Link& link = (*links)[i];
   const int T = w.size();
   std::vector<int> frames;
@@ -167,11 +167,18 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     }
 
     // Does its motion explain the part far better, and does it move apart from the link?
+    // "Better" is judged above the window's noise floor: no motion explains sensor noise
+    // and JPEG blocks, and in a noisy window they would swamp the ratio.
     const double cost_link = cv::mean(a.cost, part)[0];
     const double cost_part = cv::mean(b.cost, part)[0];
-    if (!(cost_part <= o.max_cost_ratio * cost_link)) {
-      tracef(o.trace, "split: link %zu part at (%.0f, %.0f) area %d: own motion costs %.1f, the link's %.1f: no better",
-             i, centre.x, centre.y, cv::countNonZero(part), cost_part, cost_link);
+    // The floor is the best-explained link's, and plain pixels leave less than textured
+    // ones; so at most max_noise_share of the part's own cost is taken for noise.
+    const double floor = std::min(noise_floor * cv::mean(b.count, part)[0], o.max_noise_share * cost_part);
+    if (!(cost_part < cost_link && cost_part - floor <= o.max_cost_ratio * (cost_link - floor))) {
+      tracef(o.trace,
+             "split: link %zu part at (%.0f, %.0f) area %d: own motion costs %.1f, the link's %.1f (noise %.1f): no "
+             "better",
+             i, centre.x, centre.y, cv::countNonZero(part), cost_part, cost_link, floor);
       continue;
     }
     std::vector<Vec2> pts;
@@ -241,10 +248,26 @@ int split_nonrigid_links(const FrameWindow& w, int ref, int min_area, const Spli
     still.motion.valid.assign(w.size(), true);
     links->push_back(std::move(still));
   }
+  // The window's noise floor: the per-frame residual of the best-explained link (its
+  // median pixel's), what even the right motion leaves.
+  double noise_floor = 0.0;
+  if (o.judge_above_noise) {
+    noise_floor = 1e30;
+    for (std::size_t i = 0; i < real; ++i) {
+      const Link& link = (*links)[i];
+      std::vector<int> frames;
+      for (int t = 0; t < w.size(); t += std::max(1, o.frame_step))
+        if (t != ref && link.motion.valid[t]) frames.push_back(t);
+      if (frames.size() >= 4) noise_floor = std::min(noise_floor, typical_residual(w, ref, link, frames));
+    }
+    if (noise_floor > 1e29) noise_floor = 0.0;
+    tracef(o.trace, "split: noise floor %.2f gray levels per frame", noise_floor);
+  }
   // New links are appended and examined in turn: a whole arm split off the background
   // may itself hold an upper arm and a forearm.
   for (std::size_t i = 0; i < links->size() && splits < o.max_splits; ++i)
-    while (splits < o.max_splits && split_once(w, ref, min_area, o, motion_options, i, adopt && i == real, links))
+    while (splits < o.max_splits &&
+           split_once(w, ref, min_area, o, motion_options, noise_floor, i, adopt && i == real, links))
       ++splits;
   if (adopt) links->erase(links->begin() + static_cast<long>(real));
   return splits;

@@ -29,6 +29,8 @@ struct SplitOptions {
   double min_residual = 24.0;          // gray levels: a pixel fails a frame beyond max(this, 3 x the link's median)
   double min_fail_fraction = 0.3;      // ... and a part fails at least this share of the compared frames
   double max_cost_ratio = 0.6;         // the part's own motion must cut its residual cost to this fraction
+  bool judge_above_noise = true;       // ... of what lies above the window's noise floor
+  double max_noise_share = 0.8;        // ... taken as at most this share of the part's own cost
   double min_apart_px = 3.0;           // ... and carry it this far from where the link's motion does, somewhere
   double max_step_px = 15.0;           // a part's centre moves at most this far from frame to frame
   double max_area_change = 3.0;        // ... and its area changes by at most this factor (a zoom of +-40%)

@@ -107,28 +107,30 @@ TEST_P(AcquireScene, MeetsTheIssueTarget) {
 // torso and background. zoom: <= 3 px. Noise sigma 6 + JPEG 70 on upper-body: 4 of 4, <= 2.5 px.
 INSTANTIATE_TEST_SUITE_P(
     Scenes, AcquireScene,
-    ::testing::Values(SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 1.5, true},
-                      SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 1.5, true},
-                      SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 1.5, true},
-                      SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 1.5, true},
-                      // Same sleeve: 4 of 4 is the issue's target; 3 px keeps the joints honest.
-                      SceneCase{"same_sleeve_seed1", {"upper-body", "--same-sleeve"}, 4, 3.0, 0, false},
-                      SceneCase{"same_sleeve_seed2", {"upper-body", "--same-sleeve", "--seed", "2"}, 4, 3.0, 0, false},
-                      SceneCase{"same_sleeve_seed4", {"upper-body", "--same-sleeve", "--seed", "4"}, 4, 3.0, 0, false},
-                      SceneCase{"walker_leg_seed1", {"walker-leg"}, 1, 2.0, 0, false},
-                      SceneCase{"walker_leg_seed2", {"walker-leg", "--seed", "2"}, 1, 2.0, 0, false},
-                      SceneCase{"walker_leg_seed3", {"walker-leg", "--seed", "3"}, 1, 2.0, 0, false},
-                      SceneCase{"arm_seed1", {"arm"}, 2, 2.0, 0, false},
-                      SceneCase{"arm_seed2", {"arm", "--seed", "2"}, 2, 2.0, 0, false},
-                      SceneCase{"arm_seed3", {"arm", "--seed", "3"}, 2, 2.0, 0, false},
-                      SceneCase{"arm_seed4", {"arm", "--seed", "4"}, 2, 2.0, 0, false},
-                      SceneCase{"sway_seed2", {"sway", "--seed", "2"}, 4, 30.0, 0, true},
-                      SceneCase{"sway_seed4", {"sway", "--seed", "4"}, 4, 30.0, 0, true},
-                      SceneCase{"zoom_seed1", {"zoom"}, 2, 3.0, 0, false},
-                      SceneCase{"zoom_seed2", {"zoom", "--seed", "2"}, 2, 3.0, 0, false},
-                      SceneCase{"zoom_seed3", {"zoom", "--seed", "3"}, 2, 3.0, 0, false},
-                      SceneCase{
-                          "noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false}),
+    ::testing::Values(
+        SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 1.5, true},
+        SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 1.5, true},
+        SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 1.5, true},
+        SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 1.5, true},
+        // Same sleeve: 4 of 4 is the issue's target; 3 px keeps the joints honest.
+        SceneCase{"same_sleeve_seed1", {"upper-body", "--same-sleeve"}, 4, 3.0, 0, false},
+        SceneCase{"same_sleeve_seed2", {"upper-body", "--same-sleeve", "--seed", "2"}, 4, 3.0, 0, false},
+        SceneCase{"same_sleeve_seed4", {"upper-body", "--same-sleeve", "--seed", "4"}, 4, 3.0, 0, false},
+        SceneCase{"walker_leg_seed1", {"walker-leg"}, 1, 2.0, 0, false},
+        SceneCase{"walker_leg_seed2", {"walker-leg", "--seed", "2"}, 1, 2.0, 0, false},
+        SceneCase{"walker_leg_seed3", {"walker-leg", "--seed", "3"}, 1, 2.0, 0, false},
+        SceneCase{"arm_seed1", {"arm"}, 2, 2.0, 0, false},
+        SceneCase{"arm_seed2", {"arm", "--seed", "2"}, 2, 2.0, 0, false},
+        SceneCase{"arm_seed3", {"arm", "--seed", "3"}, 2, 2.0, 0, false},
+        SceneCase{"arm_seed4", {"arm", "--seed", "4"}, 2, 2.0, 0, false},
+        SceneCase{"sway_seed2", {"sway", "--seed", "2"}, 4, 30.0, 0, true},
+        SceneCase{"sway_seed4", {"sway", "--seed", "4"}, 4, 30.0, 0, true},
+        SceneCase{"zoom_seed1", {"zoom"}, 2, 3.0, 0, false},
+        SceneCase{"zoom_seed2", {"zoom", "--seed", "2"}, 2, 3.0, 0, false},
+        SceneCase{"zoom_seed3", {"zoom", "--seed", "3"}, 2, 3.0, 0, false},
+        SceneCase{"noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false},
+        SceneCase{
+            "noisy_upper_body_seed3", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "3"}, 4, 2.5, 0, false}),
     [](const ::testing::TestParamInfo<SceneCase>& i) { return std::string(i.param.name); });
 
 // The real recording of ../shared/data (NTU RGB+D sample A001, a person raising a cup,
