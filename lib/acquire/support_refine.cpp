@@ -145,7 +145,11 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
     for (int i = 0; i < L; ++i) {
       Link l = (*links)[i];
       l.mask = largest_component(next == i);
-      if (cv::countNonZero(l.mask) < min_area) continue;
+      if (cv::countNonZero(l.mask) < min_area / 2) {
+        tracef(o.trace, "refine: link %d (%.0f px at (%.0f, %.0f)) keeps %d px, under the least link: dropped", i,
+               (*links)[i].shape.area, (*links)[i].shape.mean.x, (*links)[i].shape.mean.y, cv::countNonZero(l.mask));
+        continue;
+      }
       describe_link(w.rgb[ref], &l);
       seeds.push_back(l.motion);
       layers.push_back(l.layer);
