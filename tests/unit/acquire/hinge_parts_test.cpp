@@ -45,7 +45,9 @@ TEST(HingeParts, ABentArmIsCutAtItsBendNotAcrossBothHalves) {
 
 TEST(HingeParts, EachCutGivesOnePieceThatShrinksFartherOut) {
   const cv::Mat limb = capsule({300, 100}, {30, 50}, {270, 50}, 15);
-  const std::vector<cv::Mat> parts = hinge_parts(limb, 200);  // default cuts 0.5, 0.35, 0.65
+  HingePartOptions o;
+  o.cuts = {0.5, 0.35, 0.65};
+  const std::vector<cv::Mat> parts = hinge_parts(limb, 200, o);
   ASSERT_EQ(parts.size(), 3u);
   const int total = cv::countNonZero(limb);
   EXPECT_NEAR(cv::countNonZero(parts[0]), 0.5 * total, 0.05 * total);
@@ -66,8 +68,10 @@ TEST(HingeParts, PiecesUnderTheMinimumAreDropped) {
   const cv::Mat limb = capsule({300, 100}, {30, 50}, {270, 50}, 15);  // about 8100 px
   // min_area 3000: the 0.5 cut leaves two halves of about 4050, the 0.35 and 0.65
   // cuts leave one side under 3000, so only the middle cut is offered.
-  EXPECT_EQ(hinge_parts(limb, 3000).size(), 1u);
-  EXPECT_TRUE(hinge_parts(limb, 5000).empty());
+  HingePartOptions o;
+  o.cuts = {0.5, 0.35, 0.65};
+  EXPECT_EQ(hinge_parts(limb, 3000, o).size(), 1u);
+  EXPECT_TRUE(hinge_parts(limb, 5000, o).empty());
   EXPECT_TRUE(hinge_parts(cv::Mat::zeros(100, 100, CV_8U), 10).empty());
 }
 
