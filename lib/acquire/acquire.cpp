@@ -354,6 +354,16 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   const long moved = refine_link_supports(w, ref, std::max(16, min_area), refine, o.link_motion, unassigned, &r.links);
   tracef(o.trace, "refinement moved %ld pixels between links", moved);
   if (moved > 0) tidy();
+  // A limb whose support only the refinement completed (a whole arm in a zooming
+  // window, of which EM and the split stage saw a piece) is offered its hinge now.
+  if (split.max_splits > 0 && split.hinge_candidates) {
+    SplitOptions hinges = split;
+    hinges.hinges_only = true;
+    if (split_nonrigid_links(w, ref, std::max(16, min_area), hinges, o.link_motion, cv::Mat(), &r.links) > 0) {
+      tidy();
+      if (refine_link_supports(w, ref, std::max(16, min_area), refine, o.link_motion, unassigned, &r.links) > 0) tidy();
+    }
+  }
   if (r.links.size() < 2)
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "fewer than two regions moved differently: move your arms relative to your body");

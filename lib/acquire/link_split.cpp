@@ -92,9 +92,10 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     bool fixed_support;
   };
   std::vector<Candidate> candidates;
-  for (int c : failing_parts) candidates.push_back({cc == c, false});
+  if (!o.hinges_only)
+    for (int c : failing_parts) candidates.push_back({cc == c, false});
   const bool limb_sized = cv::countNonZero(link.mask) <= o.colour_max_link_share * link.mask.total();
-  if (o.colour_candidates && limb_sized)
+  if (o.colour_candidates && limb_sized && !o.hinges_only)
     for (cv::Mat& m : colour_parts(w.rgb[ref], link.mask, min_area, o.colour)) candidates.push_back({m, true});
   if (o.hinge_candidates && limb_sized && !pseudo)
     for (cv::Mat& m : hinge_parts(link.mask, min_area, o.hinge)) candidates.push_back({m, false});
@@ -240,7 +241,7 @@ int split_nonrigid_links(const FrameWindow& w, int ref, int min_area, const Spli
   int splits = 0;
   const std::size_t real = links->size();
   // The unassigned pixels as a still pseudo-link, searched last and dropped after.
-  const bool adopt = !unassigned.empty() && cv::countNonZero(unassigned) >= min_area;
+  const bool adopt = !o.hinges_only && !unassigned.empty() && cv::countNonZero(unassigned) >= min_area;
   if (adopt) {
     Link still;
     still.mask = unassigned.clone();
