@@ -346,7 +346,11 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     sort_largest_first(&r.links);
     merge_rigid_links(w.rgb[ref], o.split_merge_px, &r.links);
   };
-  if (split_nonrigid_links(w, ref, std::max(16, min_area), split, o.link_motion, unassigned, &r.links) > 0) tidy();
+  // The hinge candidates wait for the pass after the refinement, when a limb's support
+  // is whole: offered here as well they found nothing more and took 6% longer.
+  SplitOptions first = split;
+  first.hinge_candidates = false;
+  if (split_nonrigid_links(w, ref, std::max(16, min_area), first, o.link_motion, unassigned, &r.links) > 0) tidy();
   // Every link now has a motion over the whole window: its pixels are judged again by it.
   report("refining supports", 0.85);
   RefineOptions refine = o.refine;
@@ -354,8 +358,8 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   const long moved = refine_link_supports(w, ref, std::max(16, min_area), refine, o.link_motion, unassigned, &r.links);
   tracef(o.trace, "refinement moved %ld pixels between links", moved);
   if (moved > 0) tidy();
-  // A limb whose support only the refinement completed (a whole arm in a zooming
-  // window, of which EM and the split stage saw a piece) is offered its hinge now.
+  // Limbs, their supports now whole (even a whole arm in a zooming window, of which EM
+  // and the split stage saw a piece), are offered their hinges.
   if (split.max_splits > 0 && split.hinge_candidates) {
     SplitOptions hinges = split;
     hinges.hinges_only = true;

@@ -43,8 +43,8 @@ struct SplitOptions {
   bool hinge_candidates = true;  // ... and, on those links, the far ends of a long support (hinge_parts.h)
   HingePartOptions hinge;
   bool hinges_only = false;  // offer only the hinge candidates (the pass after the supports are refined)
-  int max_splits = 6;  // in all, a guard against runaway splitting of a noisy window
-  TraceFn trace;       // why each candidate part was taken or not; may be empty
+  int max_splits = 6;        // in all, a guard against runaway splitting of a noisy window
+  TraceFn trace;             // why each candidate part was taken or not; may be empty
 };
 
 /// Splits the links of `links` (motions already estimated over the window) whose
