@@ -7,10 +7,10 @@
 // patterned sleeve leaves too few failing pixels to outline it, and one colour gives
 // the colour candidates nothing. What is left is the shape: a limb is long and bends
 // at a joint somewhere along its length. So the support is cut across (by default at
-// half its length, measured inside the support, so that a bent arm is cut at its bend,
-// not across both halves), and each far piece is offered to the split stage,
-// which keeps one only if its own motion over the window explains it far better than
-// the link's and carries it apart from the link.
+// half its length, measured inside the support in 8-connected steps, so that a bent arm
+// is cut near its bend, not across both halves), and each far piece is offered to the
+// split stage, which keeps one only if its own motion over the window explains it far
+// better than the link's and carries it apart from the link.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -54,6 +54,32 @@ void drop_runaway_frames(int ref, const Vec2& centre, const SplitOptions& o, Mot
   }
 }
 
+// The parts of a link that its motion fails in many of `frames` (at most the three
+// largest, each at least half the least link). Texture is sparse, so the failing pixels
+// are closed into regions before they are counted.
+std::vector<cv::Mat> failing_regions(const FrameWindow& w, int ref, const Link& link, const std::vector<int>& frames,
+                                     int min_area, double min_fail_fraction, double tau, double cap) {
+  const cv::Rect all(cv::Point(0, 0), link.mask.size());
+  const ResidualMaps own = residual_maps(w, ref, link.mask, all, link.motion, frames, tau, cap);
+  cv::Mat failing = (own.fails >= min_fail_fraction * cv::max(own.count, 1.0)) & (own.count > 0);
+  failing.convertTo(failing, CV_8U);
+  failing &= link.mask;
+  cv::morphologyEx(failing, failing, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {9, 9}));
+  cv::morphologyEx(failing, failing, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  failing &= link.mask;
+  cv::Mat cc, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(failing, cc, stats, centroids, 4, CV_32S);
+  std::vector<int> parts;
+  for (int c = 1; c < n; ++c)
+    if (stats.at<int>(c, cv::CC_STAT_AREA) >= min_area / 2) parts.push_back(c);
+  std::sort(parts.begin(), parts.end(),
+            [&](int a, int b) { return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA); });
+  if (parts.size() > 3) parts.resize(3);
+  std::vector<cv::Mat> masks;
+  for (int c : parts) masks.push_back(cc == c);
+  return masks;
+}
+
 // Tries to split one part off link `i`; true when it did.
 bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions& o, const LinkMotionOptions& mo,
                 double noise_floor, std::size_t i, bool pseudo, std::vector<Link>* links) {
@@ -63,27 +89,11 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
   for (int t = 0; t < T; t += std::max(1, o.frame_step))
     if (t != ref && link.motion.valid[t]) frames.push_back(t);
   if (frames.size() < 4) return false;
+  const bool limb_sized = cv::countNonZero(link.mask) <= o.colour_max_link_share * link.mask.total();
+  const bool hinges = o.hinge_candidates && limb_sized && !pseudo;
+  if (o.hinges_only && !hinges) return false;
   const double tau = std::max(o.min_residual, 3.0 * typical_residual(w, ref, link, frames));
   const double cap = 2.0 * tau;
-  const cv::Rect all(cv::Point(0, 0), link.mask.size());
-  const ResidualMaps own = residual_maps(w, ref, link.mask, all, link.motion, frames, tau, cap);
-
-  // Parts that fail many frames. Texture is sparse, so the failing pixels are closed
-  // into regions before they are counted.
-  cv::Mat failing = (own.fails >= o.min_fail_fraction * cv::max(own.count, 1.0)) & (own.count > 0);
-  failing.convertTo(failing, CV_8U);
-  failing &= link.mask;
-  cv::morphologyEx(failing, failing, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {9, 9}));
-  cv::morphologyEx(failing, failing, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
-  failing &= link.mask;
-  cv::Mat cc, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(failing, cc, stats, centroids, 4, CV_32S);
-  std::vector<int> failing_parts;
-  for (int c = 1; c < n; ++c)
-    if (stats.at<int>(c, cv::CC_STAT_AREA) >= min_area / 2) failing_parts.push_back(c);
-  std::sort(failing_parts.begin(), failing_parts.end(),
-            [&](int a, int b) { return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA); });
-  if (failing_parts.size() > 3) failing_parts.resize(3);
   // The candidates: the failing regions, then (on links the size of a limb, not the
   // background) the regions of one colour, whose support stays as the colour drew it,
   // and the far ends of a long support, whose support the motions then redraw.
@@ -93,11 +103,11 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
   };
   std::vector<Candidate> candidates;
   if (!o.hinges_only)
-    for (int c : failing_parts) candidates.push_back({cc == c, false});
-  const bool limb_sized = cv::countNonZero(link.mask) <= o.colour_max_link_share * link.mask.total();
+    for (cv::Mat& m : failing_regions(w, ref, link, frames, min_area, o.min_fail_fraction, tau, cap))
+      candidates.push_back({m, false});
   if (o.colour_candidates && limb_sized && !o.hinges_only)
     for (cv::Mat& m : colour_parts(w.rgb[ref], link.mask, min_area, o.colour)) candidates.push_back({m, true});
-  if (o.hinge_candidates && limb_sized && !pseudo)
+  if (hinges)
     for (cv::Mat& m : hinge_parts(link.mask, min_area, o.hinge)) candidates.push_back({m, false});
 
   for (const Candidate& candidate : candidates) {

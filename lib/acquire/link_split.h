@@ -43,7 +43,7 @@ struct SplitOptions {
   bool hinge_candidates = true;  // ... and, on those links, the far ends of a long support (hinge_parts.h)
   HingePartOptions hinge;
   bool hinges_only = false;  // offer only the hinge candidates (the pass after the supports are refined)
-  int max_splits = 6;        // in all, a guard against runaway splitting of a noisy window
+  int max_splits = 6;        // in all, per call: a guard against runaway splitting of a noisy window
   TraceFn trace;             // why each candidate part was taken or not; may be empty
 };
 

@@ -146,7 +146,7 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
       Link l = (*links)[i];
       l.mask = largest_component(next == i);
       if (cv::countNonZero(l.mask) < min_area / 2) {
-        tracef(o.trace, "refine: link %d (%.0f px at (%.0f, %.0f)) keeps %d px, under the least link: dropped", i,
+        tracef(o.trace, "refine: link %d (%.0f px at (%.0f, %.0f)) keeps %d px, under half the least link: dropped", i,
                (*links)[i].shape.area, (*links)[i].shape.mean.x, (*links)[i].shape.mean.y, cv::countNonZero(l.mask));
         continue;
       }

@@ -37,8 +37,8 @@ struct RefineOptions {
 };
 
 /// Re-assigns the pixels of `links` (and the unassigned pixels in `unassigned`, CV_8U,
-/// may be empty) between the links, then re-estimates the motions. Links left smaller
-/// than `min_area` are dropped, and a link a larger neighbour's motion explains as well
+/// may be empty) between the links, then re-estimates the motions. Links left with less
+/// than half of `min_area` are dropped, and a link a larger neighbour's motion explains as well
 /// as its own is merged into it. Returns how many pixels changed link.
 long refine_link_supports(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,
                           const LinkMotionOptions& motion_options, const cv::Mat& unassigned, std::vector<Link>* links);

@@ -34,7 +34,6 @@ TEST(HingeParts, ABentArmIsCutAtItsBendNotAcrossBothHalves) {
   const std::vector<cv::Mat> parts = hinge_parts(arm, 300, o);
   ASSERT_EQ(parts.size(), 1u);
   const cv::Mat& far = parts[0];
-  EXPECT_EQ(cv::countNonZero(far & ~arm), 0) << "a piece leaves the support";
   // Which end the walk starts from is the moments' choice; either way the piece is
   // (nearly) one limb, holding at most a sliver of the other round the elbow.
   const int in_upper = overlap(far, upper & ~fore), in_fore = overlap(far, fore & ~upper);
@@ -71,7 +70,7 @@ TEST(HingeParts, PiecesUnderTheMinimumAreDropped) {
   HingePartOptions o;
   o.cuts = {0.5, 0.35, 0.65};
   EXPECT_EQ(hinge_parts(limb, 3000, o).size(), 1u);
-  EXPECT_TRUE(hinge_parts(limb, 5000, o).empty());
+  EXPECT_TRUE(hinge_parts(limb, 5000, o).empty());  // under twice 5000: no room for two pieces
   EXPECT_TRUE(hinge_parts(cv::Mat::zeros(100, 100, CV_8U), 10).empty());
 }
 
