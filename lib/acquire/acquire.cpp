@@ -326,8 +326,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   }
 
   report("extracting links", 0.65);
-  const int min_area = static_cast<int>(o.min_link_area * w.width() * w.height());
-  r.links = extract_links(r.labels, K, w.rgb[ref], std::max(16, min_area));
+  // The least link, in pixels (never under 16, however small the frame).
+  const int min_area = std::max(16, static_cast<int>(o.min_link_area * w.width() * w.height()));
+  r.links = extract_links(r.labels, K, w.rgb[ref], min_area);
   if (r.links.empty())
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "no region moved coherently: move your arms relative to your body");
@@ -350,12 +351,12 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   // is whole: offered here as well they found nothing more and took 6% longer.
   SplitOptions first = split;
   first.hinge_candidates = false;
-  if (split_nonrigid_links(w, ref, std::max(16, min_area), first, o.link_motion, unassigned, &r.links) > 0) tidy();
+  if (split_nonrigid_links(w, ref, min_area, first, o.link_motion, unassigned, &r.links) > 0) tidy();
   // Every link now has a motion over the whole window: its pixels are judged again by it.
   report("refining supports", 0.85);
   RefineOptions refine = o.refine;
   if (!refine.trace) refine.trace = o.trace;
-  const long moved = refine_link_supports(w, ref, std::max(16, min_area), refine, o.link_motion, unassigned, &r.links);
+  const long moved = refine_link_supports(w, ref, min_area, refine, o.link_motion, unassigned, &r.links);
   tracef(o.trace, "refinement moved %ld pixels between links", moved);
   if (moved > 0) tidy();
   // Limbs, their supports now whole (even a whole arm in a zooming window, of which EM
@@ -363,9 +364,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   if (split.max_splits > 0 && split.hinge_candidates) {
     SplitOptions hinges = split;
     hinges.hinges_only = true;
-    if (split_nonrigid_links(w, ref, std::max(16, min_area), hinges, o.link_motion, cv::Mat(), &r.links) > 0) {
+    if (split_nonrigid_links(w, ref, min_area, hinges, o.link_motion, cv::Mat(), &r.links) > 0) {
       tidy();
-      if (refine_link_supports(w, ref, std::max(16, min_area), refine, o.link_motion, unassigned, &r.links) > 0) tidy();
+      if (refine_link_supports(w, ref, min_area, refine, o.link_motion, unassigned, &r.links) > 0) tidy();
     }
   }
   if (r.links.size() < 2)

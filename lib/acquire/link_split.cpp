@@ -54,6 +54,15 @@ void drop_runaway_frames(int ref, const Vec2& centre, const SplitOptions& o, Mot
   }
 }
 
+// The frames of the window a link's motion is compared in: every frame_step-th one it
+// is valid in, the reference left out.
+std::vector<int> compared_frames(const FrameWindow& w, int ref, const Link& link, const SplitOptions& o) {
+  std::vector<int> frames;
+  for (int t = 0; t < w.size(); t += std::max(1, o.frame_step))
+    if (t != ref && link.motion.valid[t]) frames.push_back(t);
+  return frames;
+}
+
 // The parts of a link that its motion fails in many of `frames` (at most the three
 // largest, each at least half the least link). Texture is sparse, so the failing pixels
 // are closed into regions before they are counted.
@@ -85,9 +94,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
                 double noise_floor, std::size_t i, bool pseudo, std::vector<Link>* links) {
   const Link& link = (*links)[i];
   const int T = w.size();
-  std::vector<int> frames;
-  for (int t = 0; t < T; t += std::max(1, o.frame_step))
-    if (t != ref && link.motion.valid[t]) frames.push_back(t);
+  const std::vector<int> frames = compared_frames(w, ref, link, o);
   if (frames.size() < 4) return false;
   const bool limb_sized = cv::countNonZero(link.mask) <= o.colour_max_link_share * link.mask.total();
   const bool hinges = o.hinge_candidates && limb_sized && !pseudo;
@@ -266,9 +273,7 @@ int split_nonrigid_links(const FrameWindow& w, int ref, int min_area, const Spli
     noise_floor = 1e30;
     for (std::size_t i = 0; i < real; ++i) {
       const Link& link = (*links)[i];
-      std::vector<int> frames;
-      for (int t = 0; t < w.size(); t += std::max(1, o.frame_step))
-        if (t != ref && link.motion.valid[t]) frames.push_back(t);
+      const std::vector<int> frames = compared_frames(w, ref, link, o);
       if (frames.size() >= 4) noise_floor = std::min(noise_floor, typical_residual(w, ref, link, frames));
     }
     if (noise_floor > 1e29) noise_floor = 0.0;
