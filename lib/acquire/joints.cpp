@@ -67,19 +67,15 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
   c.log_confidence = -std::numeric_limits<double>::infinity();
 
   const int n = static_cast<int>(std::min(ma.motion.size(), mb.motion.size()));
-  Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
-  int frames = 0;
-  for (int t = 0; t < n; ++t) {
-    if (!valid_at(ma, t) || !valid_at(mb, t)) continue;
-    const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
-    normal += r.a.transpose() * r.a;
-    rhs += r.a.transpose() * r.t;
-    ++frames;
-  }
+  std::vector<int> both;
+  for (int t = 0; t < n; ++t)
+    if (valid_at(ma, t) && valid_at(mb, t)) both.push_back(t);
+  const int frames = static_cast<int>(both.size());
   c.frames = frames;
   if (frames < std::max(1, params.min_frames)) return c;
 
+  // Eq. 16 over the frames `used`, or false when they do not pin the point down.
+  //
   // Why an unsolvable candidate is the right answer, not a guess: when A_i = A_j in every
   // frame (the links only translate relative to each other) the residual A_ij x + t_ij is
   // the same for every x, so every point is an equally good (or bad) joint and Eq. 16 has
@@ -89,27 +85,75 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
   // the pair out of the tree, and a later window with relative rotation can find the
   // joint (the paper's Sect. 7: extraction "has to be delayed until relative motion
   // occurs"), instead of placing it wherever rounding noise happens to put it.
-  const Eigen::Matrix2d mean_normal = normal / frames;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(mean_normal, Eigen::EigenvaluesOnly);
-  const double min_eigen = eig.eigenvalues()(0);  // ascending order
-  const double floor = params.min_relative_rotation * params.min_relative_rotation;
-  if (!(min_eigen >= floor)) return c;
+  auto solve = [&](const std::vector<int>& used, Eigen::Vector2d* x) {
+    Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+    for (int t : used) {
+      const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
+      normal += r.a.transpose() * r.a;
+      rhs += r.a.transpose() * r.t;
+    }
+    const Eigen::Matrix2d mean_normal = normal / static_cast<double>(used.size());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(mean_normal, Eigen::EigenvaluesOnly);
+    const double floor = params.min_relative_rotation * params.min_relative_rotation;
+    if (!(eig.eigenvalues()(0) >= floor)) return false;  // ascending order
+    // The matrix is symmetric positive definite here, so LDLT is exact and stable.
+    *x = -normal.ldlt().solve(rhs);
+    return true;
+  };
+  auto residual = [&](int t, const Eigen::Vector2d& x) {
+    const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
+    return (r.a * x + r.t).norm();
+  };
+  std::vector<int> used = both;
+  Eigen::Vector2d x;
+  if (!solve(used, &x)) return c;
 
-  // Eq. 16. The matrix is symmetric positive definite here, so LDLT is exact and stable.
-  const Eigen::Vector2d x = -normal.ldlt().solve(rhs);
+  // A frame in which one link's registration slipped to a wrong minimum (a fast leg far
+  // from the reference) carries the joint tens of pixels off and drags x* with it. Such
+  // frames are set aside while most frames remain, and Eq. 16-17 use the rest.
+  for (int round = 0; round < params.outlier_rounds; ++round) {
+    std::vector<double> e;
+    for (int t : both) e.push_back(residual(t, x));
+    std::vector<double> sorted = e;
+    std::nth_element(sorted.begin(), sorted.begin() + frames / 2, sorted.end());
+    const double cutoff = std::max(params.outlier_factor * sorted[frames / 2], params.min_outlier_px);
+    std::vector<int> kept;
+    for (int i = 0; i < frames; ++i)
+      if (e[i] <= cutoff) kept.push_back(both[i]);
+    if (kept.size() == used.size() || kept.size() < std::max<std::size_t>(params.min_frames, (frames + 1) / 2)) break;
+    Eigen::Vector2d next;
+    if (!solve(kept, &next)) break;
+    used = kept;
+    x = next;
+  }
+  c.inlier_frames = static_cast<int>(used.size());
 
   // Eq. 17 from the per-frame residuals rather than the expanded quadratic, which would
   // subtract large, nearly equal numbers when the joint is good.
   double sum_sq = 0.0;
-  for (int t = 0; t < n; ++t) {
-    if (!valid_at(ma, t) || !valid_at(mb, t)) continue;
+  for (int t : used) sum_sq += residual(t, x) * residual(t, x);
+
+  // How far the smaller link turned about x relative to the other, RMS over its support
+  // and the frames: E|A_ij (p - x)|^2 = tr(A Sigma A^T) + |A (mu - x)|^2 over its pixels p.
+  const LinkShape& small = sa.area <= sb.area ? sa : sb;
+  Eigen::Matrix2d cov;
+  cov << small.cxx, small.cxy, small.cxy, small.cyy;
+  const Eigen::Vector2d off(small.mean.x - x(0), small.mean.y - x(1));
+  double turn_sq = 0.0;
+  for (int t : used) {
     const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
-    sum_sq += (r.a * x + r.t).squaredNorm();
+    turn_sq += (r.a * cov * r.a.transpose()).trace() + (r.a * off).squaredNorm();
   }
+  c.relative_motion_px = std::sqrt(turn_sq / static_cast<double>(used.size()));
+  // Two links that kept still relative to each other (a patch of background the arm
+  // passes over, against the background) put x* wherever their estimation noise meets;
+  // its d is small precisely because nothing moved. Such a pair has no joint to find.
+  if (c.relative_motion_px < params.min_relative_px) return c;
 
   c.solvable = true;
   c.position = {x(0), x(1)};
-  c.coincidence_px = std::sqrt(sum_sq / frames);
+  c.coincidence_px = std::sqrt(sum_sq / static_cast<double>(used.size()));
   c.s_a = mahalanobis_half(sa, c.position);
   c.s_b = mahalanobis_half(sb, c.position);
   // Eq. 18-21 in the log domain: c = (1/a_d) e^{-a_d d} (1/a_s^2) e^{-a_s (s_a + s_b)}.

@@ -55,6 +55,16 @@ struct JointParams {
   /// the links have not moved relative to each other in a way that pins a fixed point.
   /// 1e-4 rad moves a point 300 px away by 0.03 px: invisible in any video.
   double min_relative_rotation = 1e-4;
+  /// The least relative motion (JointCandidate::relative_motion_px) of a solvable pair, px.
+  /// True joints on the scene matrix turned the smaller link's pixels by 3.8-29 px RMS;
+  /// the two spurious pairs that had not moved relative to each other, by 0.1 and 0.5 px.
+  double min_relative_px = 2.0;
+  /// Frames whose coincidence error at x* exceeds max(outlier_factor x the median frame's,
+  /// min_outlier_px) are left out of Eq. 16-17, re-solved this many rounds, as long as at
+  /// least half the frames (and min_frames) remain. 0 rounds: every frame counts.
+  int outlier_rounds = 3;
+  double outlier_factor = 3.0;
+  double min_outlier_px = 5.0;
 };
 
 /// A possible joint between links a and b.
@@ -69,8 +79,14 @@ struct JointCandidate {
   /// log c_ab of Eq. 21 (natural log); -infinity when not solvable or when a support is
   /// empty (s = +infinity).
   double log_confidence = 0.0;
-  /// Frames valid in both tracks (all of them enter Eq. 16-17, the reference frame too).
+  /// Frames valid in both tracks (the reference frame too).
   int frames = 0;
+  /// How far the smaller link's pixels moved about the joint relative to the other link,
+  /// RMS over its support and the frames used, in px: the relative rotation that Eq. 16
+  /// rests on, seen where it is measured.
+  double relative_motion_px = 0.0;
+  /// Of those, the frames Eq. 16-17 used: the rest were outliers (JointParams::outlier_rounds).
+  int inlier_frames = 0;
   /// False when the links never moved relative to each other enough to fix a joint, or
   /// when too few frames were valid in both; position and coincidence are then 0.
   bool solvable = false;

@@ -119,6 +119,7 @@ INSTANTIATE_TEST_SUITE_P(
         SceneCase{"walker_leg_seed1", {"walker-leg"}, 1, 2.0, 0, false},
         SceneCase{"walker_leg_seed2", {"walker-leg", "--seed", "2"}, 1, 2.0, 0, false},
         SceneCase{"walker_leg_seed3", {"walker-leg", "--seed", "3"}, 1, 2.0, 0, false},
+        SceneCase{"walker_leg_seed4", {"walker-leg", "--seed", "4"}, 1, 2.0, 0, false},
         SceneCase{"arm_seed1", {"arm"}, 2, 2.0, 0, false},
         SceneCase{"arm_seed2", {"arm", "--seed", "2"}, 2, 2.0, 0, false},
         SceneCase{"arm_seed3", {"arm", "--seed", "3"}, 2, 2.0, 0, false},
@@ -128,6 +129,7 @@ INSTANTIATE_TEST_SUITE_P(
         SceneCase{"zoom_seed1", {"zoom"}, 2, 3.0, 0, false},
         SceneCase{"zoom_seed2", {"zoom", "--seed", "2"}, 2, 3.0, 0, false},
         SceneCase{"zoom_seed3", {"zoom", "--seed", "3"}, 2, 3.0, 0, false},
+        SceneCase{"zoom_seed4", {"zoom", "--seed", "4"}, 2, 3.0, 0, false},
         SceneCase{"noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false},
         SceneCase{
             "noisy_upper_body_seed3", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "3"}, 4, 2.5, 0, false}),

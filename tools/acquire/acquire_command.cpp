@@ -127,9 +127,11 @@ int run_acquire(int argc, char** argv) {
                    r.links[i].shape.area, r.links[i].shape.mean.x, r.links[i].shape.mean.y,
                    static_cast<long>(std::count(r.links[i].motion.valid.begin(), r.links[i].motion.valid.end(), true)));
     for (const auto& c : r.candidates)
-      std::fprintf(stderr, "  pair %d-%d: %s at (%.1f, %.1f) d %.2f px s %.2f+%.2f log c %.2f over %d frames\n", c.a,
-                   c.b, c.solvable ? "joint" : "unsolvable", c.position.x, c.position.y, c.coincidence_px, c.s_a, c.s_b,
-                   c.log_confidence, c.frames);
+      std::fprintf(
+          stderr,
+          "  pair %d-%d: %s at (%.1f, %.1f) d %.2f px s %.2f+%.2f log c %.2f over %d of %d frames, turning %.1f px\n",
+          c.a, c.b, c.solvable ? "joint" : "unsolvable", c.position.x, c.position.y, c.coincidence_px, c.s_a, c.s_b,
+          c.log_confidence, c.inlier_frames, c.frames, c.relative_motion_px);
   }
   if (!r.ok())
     throw std::runtime_error(input + ": acquisition failed: " + acquire::failure_str(r.failure) + ": " + r.reason);

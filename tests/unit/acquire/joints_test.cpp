@@ -165,15 +165,83 @@ TEST(EstimateJoint, SmallButRealRotationIsSolved) {
   MotionTrack a, b;
   for (int t = 0; t < 20; ++t) {
     a.motion.push_back(Affine2::identity());
-    b.motion.push_back(Affine2::rotation_about(0.002 * t, p));  // at most ~2 degrees
+    b.motion.push_back(Affine2::rotation_about(0.005 * t, p));  // at most ~5 degrees
     a.valid.push_back(true);
     b.valid.push_back(true);
   }
-  const LinkShape shape = shape_at(p, 100, 0, 100);
+  // A forearm-sized support (40 px standard deviation) turns by ~3 px RMS: enough.
+  const LinkShape shape = shape_at(p, 1600, 0, 1600);
   const JointCandidate j = estimate_joint(0, 1, a, b, shape, shape, JointParams{});
   ASSERT_TRUE(j.solvable);
+  EXPECT_GT(j.relative_motion_px, JointParams{}.min_relative_px);
   EXPECT_NEAR(j.position.x, p.x, 1e-6);
   EXPECT_NEAR(j.position.y, p.y, 1e-6);
+}
+
+TEST(EstimateJoint, LinksThatHardlyTurnedHaveNoJoint) {
+  // The same exact rotation about p, but by at most ~1 degree: the smaller link's pixels
+  // (10 px standard deviation) move 0.16 px RMS relative to the other, which estimation
+  // noise matches anywhere. Its measure is reported even so, for the trace.
+  const Vec2 p{400, 300};
+  MotionTrack a, b;
+  for (int t = 0; t < 20; ++t) {
+    a.motion.push_back(Affine2::identity());
+    b.motion.push_back(Affine2::rotation_about(0.001 * t, p));
+    a.valid.push_back(true);
+    b.valid.push_back(true);
+  }
+  const LinkShape small{p, 100, 0, 100, 400};
+  const LinkShape large{{300, 300}, 4000, 0, 4000, 50000};
+  const JointCandidate j = estimate_joint(0, 1, a, b, large, small, JointParams{});
+  EXPECT_FALSE(j.solvable);
+  EXPECT_EQ(j.log_confidence, -std::numeric_limits<double>::infinity());
+  // sqrt(mean_t theta_t^2 * (100 + 100)): theta_t = 0.001 t, t = 0..19.
+  double mean_sq = 0.0;
+  for (int t = 0; t < 20; ++t) mean_sq += 0.001 * t * 0.001 * t / 20.0;
+  EXPECT_NEAR(j.relative_motion_px, std::sqrt(mean_sq * 200.0), 1e-3);
+  JointParams lenient;
+  lenient.min_relative_px = 0.0;
+  EXPECT_TRUE(estimate_joint(0, 1, a, b, large, small, lenient).solvable);
+}
+
+TEST(EstimateJoint, FramesWhereOneRegistrationSlippedAreSetAside) {
+  // Link b's motion is 20-30 px wrong in the last 6 of 40 frames (a registration lost
+  // far from the reference): without them the joint is exact, with them it is not.
+  const Vec2 p{200, 150};
+  Pair pair = jointed_pair(p, 40);
+  for (int t = 34; t < 40; ++t) {
+    pair.b.motion[t].tx += 20.0 + t - 34;
+    pair.b.motion[t].ty -= 25.0;
+  }
+  const LinkShape shape = shape_at(p, 900, 0, 900);
+  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+  ASSERT_TRUE(j.solvable);
+  EXPECT_EQ(j.frames, 40);
+  EXPECT_EQ(j.inlier_frames, 34);
+  EXPECT_NEAR(j.position.x, p.x, 1e-6);
+  EXPECT_NEAR(j.position.y, p.y, 1e-6);
+  EXPECT_NEAR(j.coincidence_px, 0.0, 1e-6);
+
+  JointParams every_frame;
+  every_frame.outlier_rounds = 0;
+  const JointCandidate all = estimate_joint(0, 1, pair.a, pair.b, shape, shape, every_frame);
+  ASSERT_TRUE(all.solvable);
+  EXPECT_EQ(all.inlier_frames, 40);
+  EXPECT_GT(all.coincidence_px, 5.0);
+  EXPECT_GT(norm(all.position - p), 1.0);
+}
+
+TEST(EstimateJoint, MostFramesDisagreeingIsNoJointToRescue) {
+  // When more than half the frames disagree, they are the pair's motion, not slips: all
+  // of them stay in Eq. 16-17 and the coincidence shows it.
+  const Vec2 p{200, 150};
+  Pair pair = jointed_pair(p, 40);
+  for (int t = 15; t < 40; ++t) pair.b.motion[t].tx += 2.0 * (t - 10);
+  const LinkShape shape = shape_at(p, 900, 0, 900);
+  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+  ASSERT_TRUE(j.solvable);
+  EXPECT_GE(j.inlier_frames, 20);
+  EXPECT_GT(j.coincidence_px, JointParams{}.min_outlier_px);
 }
 
 TEST(EstimateJoint, TooFewCommonFramesIsUnsolvable) {
