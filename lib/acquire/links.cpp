@@ -24,15 +24,23 @@ std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv
     const cv::Mat layer = labels == k;
     cv::Mat cc, stats, centroids;
     const int n = cv::connectedComponentsWithStats(layer, cc, stats, centroids, 4, CV_32S);
-    int best = -1, best_area = 0;
+    // Every component large enough, largest first: one layer may hold two regions that
+    // moved alike over the EM's few frames (a plain upper arm and the head), and the
+    // paper's largest component alone would lose the smaller one for good. Pieces of one
+    // body are joined again once their motions over the window agree (merge_rigid_links).
+    std::vector<int> order;
     for (int c = 1; c < n; ++c)
-      if (stats.at<int>(c, cv::CC_STAT_AREA) > best_area) best = c, best_area = stats.at<int>(c, cv::CC_STAT_AREA);
-    if (best < 0 || best_area < min_area) continue;
-    Link l;
-    l.layer = k;
-    l.mask = cc == best;
-    describe_link(ref_rgb, &l);
-    links.push_back(std::move(l));
+      if (stats.at<int>(c, cv::CC_STAT_AREA) >= min_area) order.push_back(c);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA);
+    });
+    for (int c : order) {
+      Link l;
+      l.layer = k;
+      l.mask = cc == c;
+      describe_link(ref_rgb, &l);
+      links.push_back(std::move(l));
+    }
   }
   return links;
 }

@@ -26,8 +26,9 @@ struct Link {
 /// Fills a link's box, moments (Eq. 19) and RGBA texture from its mask.
 void describe_link(const cv::Mat& ref_rgb, Link* l);
 
-/// One link per layer whose largest connected component covers at least `min_area`
-/// pixels; `labels` is CV_32S with layer ids (-1 = outlier).
+/// One link per connected component (4-connected) of a layer that covers at least
+/// `min_area` pixels, a layer's largest first; `labels` is CV_32S with layer ids (-1 =
+/// outlier). The paper keeps each layer's largest component only (see links.cpp).
 std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv::Mat& ref_rgb, int min_area);
 
 /// Links that moved as one rigid body over the whole window (the larger's motion
