@@ -111,7 +111,8 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
 
   // A frame in which one link's registration slipped to a wrong minimum (a fast leg far
   // from the reference) carries the joint tens of pixels off and drags x* with it. Such
-  // frames are set aside while most frames remain, and Eq. 16-17 use the rest.
+  // frames are set aside, and Eq. 16-17 use the rest, while a slip stays the exception:
+  // a piece of background that the forearm covers for a third of the window is not.
   for (int round = 0; round < params.outlier_rounds; ++round) {
     std::vector<double> e;
     for (int t : both) e.push_back(residual(t, x));
@@ -121,7 +122,8 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
     std::vector<int> kept;
     for (int i = 0; i < frames; ++i)
       if (e[i] <= cutoff) kept.push_back(both[i]);
-    if (kept.size() == used.size() || kept.size() < std::max<std::size_t>(params.min_frames, (frames + 1) / 2)) break;
+    const double least = std::max(static_cast<double>(params.min_frames), params.min_inlier_share * frames);
+    if (kept.size() == used.size() || static_cast<double>(kept.size()) < least) break;
     Eigen::Vector2d next;
     if (!solve(kept, &next)) break;
     used = kept;

@@ -60,11 +60,14 @@ struct JointParams {
   /// the two spurious pairs that had not moved relative to each other, by 0.1 and 0.5 px.
   double min_relative_px = 2.0;
   /// Frames whose coincidence error at x* exceeds max(outlier_factor x the median frame's,
-  /// min_outlier_px) are left out of Eq. 16-17, re-solved this many rounds, as long as at
-  /// least half the frames (and min_frames) remain. 0 rounds: every frame counts.
+  /// min_outlier_px) are left out of Eq. 16-17, re-solved this many rounds, as long as
+  /// min_inlier_share of the frames (and min_frames) remain. 0 rounds: every frame counts.
+  /// On the scene matrix, true joints kept 70-100% of their frames; a spurious pair of a
+  /// background patch and the background, which the forearm covered, would have kept 64%.
   int outlier_rounds = 3;
   double outlier_factor = 3.0;
   double min_outlier_px = 5.0;
+  double min_inlier_share = 2.0 / 3.0;
 };
 
 /// A possible joint between links a and b.

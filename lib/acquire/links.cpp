@@ -96,6 +96,42 @@ std::vector<WeightedPixel> level_support(const cv::Mat& mask, const GradImage& r
   return px;
 }
 
+// How far (level-0 px) a registration may end up from its predicted motion, and the band
+// beyond that which keeps every filter of the pyramid (Sobel, pyrDown) off the crop's
+// edge where the registration samples: inside it, a crop's pyramid is the frame's.
+constexpr int kReachPx = 40;
+constexpr int kFilterBorderPx = 8;
+
+// The part of a frame the links can reach: their support boxes carried by their
+// predicted motions, grown by kReachPx + kFilterBorderPx, with corners on multiples of
+// 2^(levels-1) so that each level of the crop's pyramid is a crop of the frame's. The
+// whole frame when that is most of it (the background link) or nothing lands inside.
+cv::Rect reachable_region(const std::vector<cv::Rect2d>& boxes, const std::vector<Affine2>& predicted, cv::Size frame,
+                          int levels) {
+  double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const cv::Rect2d& b = boxes[i];
+    for (const Vec2 c :
+         {Vec2{b.x, b.y}, Vec2{b.x + b.width, b.y}, Vec2{b.x, b.y + b.height}, Vec2{b.x + b.width, b.y + b.height}}) {
+      const Vec2 q = predicted[i].apply(c);
+      x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
+    }
+  }
+  const double grow = kReachPx + kFilterBorderPx;
+  const int align = 1 << (levels - 1);
+  const auto down = [&](double v, int hi) {
+    return std::clamp(static_cast<int>(std::floor((v - grow) / align)) * align, 0, hi);
+  };
+  const auto up = [&](double v, int hi) {
+    return std::clamp(static_cast<int>(std::ceil((v + grow) / align)) * align, 0, hi);
+  };
+  const cv::Rect r(cv::Point(down(x0, frame.width), down(y0, frame.height)),
+                   cv::Point(up(x1, frame.width), up(y1, frame.height)));
+  const cv::Rect whole(cv::Point(0, 0), frame);
+  if (r.width < 2 * align || r.height < 2 * align || r.area() > 0.5 * whole.area()) return whole;
+  return r;
+}
+
 }  // namespace
 
 void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
@@ -111,6 +147,7 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
     std::vector<double> rms, inside;
     Affine2 prev, prev2;
   };
+  std::vector<cv::Rect2d> boxes(L);  // of each support's pixels, reference frame
   std::vector<Walk> walks(L);
   for (int i = 0; i < L; ++i) {
     Link& link = (*links)[i];
@@ -120,6 +157,8 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
     Walk& wk = walks[i];
     wk.support.resize(levels);
     for (int l = 0; l < levels; ++l) wk.support[l] = level_support(link.mask, ref_pyr[l], l, o.max_pixels);
+    const cv::Rect box = cv::boundingRect(link.mask);
+    boxes[i] = cv::Rect2d(box.x, box.y, box.width, box.height);
     wk.seed = link.layer >= 0 && link.layer < static_cast<int>(init.size()) ? &init[link.layer] : nullptr;
     wk.rms.assign(T, 0.0);
     wk.inside.assign(T, 1.0);
@@ -129,20 +168,33 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
   for (int dir : {+1, -1}) {
     for (Walk& wk : walks) wk.prev = wk.prev2 = Affine2::identity();
     for (int t = ref + dir; t >= 0 && t < T; t += dir) {
-      const std::vector<GradImage> pyr = grad_pyramid(w.gray[t], levels);
+      // Seed: the layers' motion where EM knows it, else constant-velocity
+      // extrapolation of the last two frames.
+      std::vector<Affine2> predicted(L);
       for (int i = 0; i < L; ++i) {
-        Walk& wk = walks[i];
+        const Walk& wk = walks[i];
         const Affine2& p = wk.prev;
         const Affine2& q = wk.prev2;
-        // Seed: the layers' motion where EM knows it, else constant-velocity
-        // extrapolation of the last two frames.
-        Affine2 m = t == ref + dir ? p : Affine2{2 * p.a11 - q.a11, 2 * p.a12 - q.a12, 2 * p.a21 - q.a21,
-                                                 2 * p.a22 - q.a22, 2 * p.tx - q.tx,   2 * p.ty - q.ty};
-        if (wk.seed && t < static_cast<int>(wk.seed->valid.size()) && wk.seed->valid[t]) m = wk.seed->motion[t];
+        predicted[i] = t == ref + dir ? p : Affine2{2 * p.a11 - q.a11, 2 * p.a12 - q.a12, 2 * p.a21 - q.a21,
+                                                    2 * p.a22 - q.a22, 2 * p.tx - q.tx,   2 * p.ty - q.ty};
+        if (wk.seed && t < static_cast<int>(wk.seed->valid.size()) && wk.seed->valid[t])
+          predicted[i] = wk.seed->motion[t];
+      }
+      // Only the part of the frame the links can reach gets a pyramid: a limb's part in
+      // the split stage needs a few percent of it, and the pyramids were most of that
+      // stage's time. Motions stay in frame coordinates; the crop's origin is taken off
+      // and put back around each registration.
+      const cv::Rect region = reachable_region(boxes, predicted, w.gray[t].size(), levels);
+      const std::vector<GradImage> pyr = grad_pyramid(w.gray[t](region), levels);
+      for (int i = 0; i < L; ++i) {
+        Walk& wk = walks[i];
+        Affine2 m = predicted[i];
         RegistrationResult r;
         for (int l = levels - 1; l >= 0; --l) {
-          r = register_affine(wk.support[l], pyr[l], affine_to_level(m, l), o.registration);
-          m = affine_from_level(r.motion, l);
+          const double ox = std::ldexp(region.x, -l), oy = std::ldexp(region.y, -l);
+          const Affine2 in_crop = Affine2::translation(-ox, -oy) * affine_to_level(m, l);
+          r = register_affine(wk.support[l], pyr[l], in_crop, o.registration);
+          m = affine_from_level(Affine2::translation(ox, oy) * r.motion, l);
         }
         (*links)[i].motion.motion[t] = m;
         wk.rms[t] = r.rms;

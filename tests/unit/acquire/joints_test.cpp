@@ -232,15 +232,15 @@ TEST(EstimateJoint, FramesWhereOneRegistrationSlippedAreSetAside) {
 }
 
 TEST(EstimateJoint, MostFramesDisagreeingIsNoJointToRescue) {
-  // When more than half the frames disagree, they are the pair's motion, not slips: all
-  // of them stay in Eq. 16-17 and the coincidence shows it.
+  // When more than a third of the frames disagree, they are the pair's motion, not
+  // slips: all of them stay in Eq. 16-17 and the coincidence shows it.
   const Vec2 p{200, 150};
   Pair pair = jointed_pair(p, 40);
-  for (int t = 15; t < 40; ++t) pair.b.motion[t].tx += 2.0 * (t - 10);
+  for (int t = 26; t < 40; ++t) pair.b.motion[t].tx += 2.0 * (t - 16);  // 14 of 40: 20-46 px
   const LinkShape shape = shape_at(p, 900, 0, 900);
   const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
   ASSERT_TRUE(j.solvable);
-  EXPECT_GE(j.inlier_frames, 20);
+  EXPECT_EQ(j.inlier_frames, 40);
   EXPECT_GT(j.coincidence_px, JointParams{}.min_outlier_px);
 }
 

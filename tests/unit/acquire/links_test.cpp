@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "moving_disc.h"
+
 namespace mn::acquire {
 namespace {
 
@@ -38,6 +40,50 @@ TEST(ExtractLinks, ALayerWithNothingLargeEnoughGivesNoLink) {
   const cv::Mat rgb(40, 40, CV_8UC3, cv::Scalar(0, 0, 0));
   EXPECT_TRUE(extract_links(labels, 1, rgb, 50).empty());
   EXPECT_EQ(extract_links(labels, 1, rgb, 30).size(), 1u);
+}
+
+// The worst distance, over the disc's outline and centre, between where two motions carry it.
+double WorstOnDisc(const Affine2& a, const Affine2& b) {
+  using namespace moving_disc;
+  double worst = norm(a.apply(kCentre) - b.apply(kCentre));
+  for (int k = 0; k < 16; ++k) {
+    const Vec2 p = kCentre + Vec2{kRadius * std::cos(0.39 * k), kRadius * std::sin(0.39 * k)};
+    worst = std::max(worst, norm(a.apply(p) - b.apply(p)));
+  }
+  return worst;
+}
+
+TEST(EstimateLinkMotions, FollowsADriftingTurningDiscThroughTheWindow) {
+  // The disc alone: its frames' pyramids cover only the part of each frame it can reach,
+  // which must not change what the registration finds, 30 px and 0.38 rad from the start.
+  using namespace moving_disc;
+  const FrameWindow w = Render(Affine2::identity(), true);
+  std::vector<Link> links(1);
+  links[0].mask = DiscMask();
+  describe_link(w.rgb[kRef], &links[0]);
+  estimate_link_motions(w, kRef, {}, LinkMotionOptions{}, &links);
+  for (int t = 0; t < kFrames; ++t) {
+    EXPECT_TRUE(links[0].motion.valid[t]) << "frame " << t;
+    EXPECT_LT(WorstOnDisc(links[0].motion.motion[t], DiscMotion(t)), 0.1) << "frame " << t;
+  }
+}
+
+TEST(EstimateLinkMotions, FollowsTheDiscAndThePanningBackgroundTogether) {
+  // With the background as a second link every frame's whole pyramid is needed.
+  using namespace moving_disc;
+  const Affine2 pan = Affine2::translation(0.8, -0.3);
+  const FrameWindow w = Render(pan, true);
+  std::vector<Link> links(2);
+  links[0].mask = DiscMask();
+  links[1].mask = 255 - DiscMask();
+  for (Link& l : links) describe_link(w.rgb[kRef], &l);
+  estimate_link_motions(w, kRef, {}, LinkMotionOptions{}, &links);
+  for (int t = 0; t < kFrames; ++t) {
+    const Affine2 cam = CameraAt(t, pan);
+    EXPECT_LT(WorstOnDisc(links[0].motion.motion[t], compose(cam, DiscMotion(t))), 0.1) << "frame " << t;
+    EXPECT_LT(norm(links[1].motion.motion[t].apply({20, 20}) - cam.apply({20, 20})), 0.1) << "frame " << t;
+    EXPECT_LT(norm(links[1].motion.motion[t].apply({300, 220}) - cam.apply({300, 220})), 0.1) << "frame " << t;
+  }
 }
 
 }  // namespace
