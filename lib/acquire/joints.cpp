@@ -106,6 +106,7 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
     return (r.a * x + r.t).norm();
   };
   std::vector<int> used = both;
+  c.inlier_frames = frames;
   Eigen::Vector2d x;
   if (!solve(used, &x)) return c;
 
@@ -117,13 +118,13 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
     std::vector<double> e;
     for (int t : both) e.push_back(residual(t, x));
     std::vector<double> sorted = e;
-    std::nth_element(sorted.begin(), sorted.begin() + frames / 2, sorted.end());
+    std::nth_element(sorted.begin(), sorted.begin() + frames / 2, sorted.end());  // the upper median
     const double cutoff = std::max(params.outlier_factor * sorted[frames / 2], params.min_outlier_px);
     std::vector<int> kept;
     for (int i = 0; i < frames; ++i)
       if (e[i] <= cutoff) kept.push_back(both[i]);
     const double least = std::max(static_cast<double>(params.min_frames), params.min_inlier_share * frames);
-    if (kept.size() == used.size() || static_cast<double>(kept.size()) < least) break;
+    if (kept == used || static_cast<double>(kept.size()) < least) break;
     Eigen::Vector2d next;
     if (!solve(kept, &next)) break;
     used = kept;
@@ -134,20 +135,28 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
   // Eq. 17 from the per-frame residuals rather than the expanded quadratic, which would
   // subtract large, nearly equal numbers when the joint is good.
   double sum_sq = 0.0;
-  for (int t : used) sum_sq += residual(t, x) * residual(t, x);
+  for (int t : used) {
+    const double e = residual(t, x);
+    sum_sq += e * e;
+  }
 
   // How far the smaller link turned about x relative to the other, RMS over its support
   // and the frames: E|A_ij (p - x)|^2 = tr(A Sigma A^T) + |A (mu - x)|^2 over its pixels p.
-  const LinkShape& small = sa.area <= sb.area ? sa : sb;
-  Eigen::Matrix2d cov;
-  cov << small.cxx, small.cxy, small.cxy, small.cyy;
-  const Eigen::Vector2d off(small.mean.x - x(0), small.mean.y - x(1));
-  double turn_sq = 0.0;
-  for (int t : used) {
-    const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
-    turn_sq += (r.a * cov * r.a.transpose()).trace() + (r.a * off).squaredNorm();
-  }
-  c.relative_motion_px = std::sqrt(turn_sq / static_cast<double>(used.size()));
+  // Of two links of one area, the one that turned less, whichever order they came in.
+  auto turned = [&](const LinkShape& s) {
+    Eigen::Matrix2d cov;
+    cov << s.cxx, s.cxy, s.cxy, s.cyy;
+    const Eigen::Vector2d off(s.mean.x - x(0), s.mean.y - x(1));
+    double turn_sq = 0.0;
+    for (int t : used) {
+      const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
+      turn_sq += (r.a * cov * r.a.transpose()).trace() + (r.a * off).squaredNorm();
+    }
+    return std::sqrt(turn_sq / static_cast<double>(used.size()));
+  };
+  c.relative_motion_px = sa.area < sb.area   ? turned(sa)
+                         : sb.area < sa.area ? turned(sb)
+                                             : std::min(turned(sa), turned(sb));
   // Two links that kept still relative to each other (a patch of background the arm
   // passes over, against the background) put x* wherever their estimation noise meets;
   // its d is small precisely because nothing moved. Such a pair has no joint to find.

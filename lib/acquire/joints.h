@@ -90,8 +90,9 @@ struct JointCandidate {
   double relative_motion_px = 0.0;
   /// Of those, the frames Eq. 16-17 used: the rest were outliers (JointParams::outlier_rounds).
   int inlier_frames = 0;
-  /// False when the links never moved relative to each other enough to fix a joint, or
-  /// when too few frames were valid in both; position and coincidence are then 0.
+  /// False when the links never moved relative to each other enough to fix a joint
+  /// (min_relative_rotation, min_relative_px), or when too few frames were valid in
+  /// both; position and coincidence are then 0.
   bool solvable = false;
 };
 

@@ -96,43 +96,39 @@ std::vector<WeightedPixel> level_support(const cv::Mat& mask, const GradImage& r
   return px;
 }
 
-// How far (level-0 px) a registration may end up from its predicted motion, and the band
-// beyond that which keeps every filter of the pyramid (Sobel, pyrDown) off the crop's
-// edge where the registration samples: inside it, a crop's pyramid is the frame's.
-constexpr int kReachPx = 40;
-constexpr int kFilterBorderPx = 8;
+}  // namespace
 
-// The part of a frame the links can reach: their support boxes carried by their
-// predicted motions, grown by kReachPx + kFilterBorderPx, with corners on multiples of
-// 2^(levels-1) so that each level of the crop's pyramid is a crop of the frame's. The
-// whole frame when that is most of it (the background link) or nothing lands inside.
 cv::Rect reachable_region(const std::vector<cv::Rect2d>& boxes, const std::vector<Affine2>& predicted, cv::Size frame,
                           int levels) {
+  const cv::Rect whole(cv::Point(0, 0), frame);
+  levels = std::max(1, levels);
   double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
-  for (std::size_t i = 0; i < boxes.size(); ++i) {
+  for (std::size_t i = 0; i < boxes.size() && i < predicted.size(); ++i) {
     const cv::Rect2d& b = boxes[i];
+    if (!(b.width > 0 && b.height > 0)) continue;  // an empty support reaches nothing
     for (const Vec2 c :
          {Vec2{b.x, b.y}, Vec2{b.x + b.width, b.y}, Vec2{b.x, b.y + b.height}, Vec2{b.x + b.width, b.y + b.height}}) {
       const Vec2 q = predicted[i].apply(c);
       x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
     }
   }
-  const double grow = kReachPx + kFilterBorderPx;
+  if (!(x0 <= x1 && y0 <= y1)) return whole;  // no support (or a motion gone to NaN)
+  // Each pyramid level's filters (pyrDown's 5 taps, Sobel's 3) reach about 3 of that
+  // level's pixels past what they compute; 4 of the coarsest level's covers every level.
+  const double grow = kReachPx + 4.0 * (1 << (levels - 1));
   const int align = 1 << (levels - 1);
+  // Clamped in double before the cast, so that a far-off prediction stays defined.
   const auto down = [&](double v, int hi) {
-    return std::clamp(static_cast<int>(std::floor((v - grow) / align)) * align, 0, hi);
+    return static_cast<int>(std::clamp(std::floor((v - grow) / align) * align, 0.0, double(hi)));
   };
   const auto up = [&](double v, int hi) {
-    return std::clamp(static_cast<int>(std::ceil((v + grow) / align)) * align, 0, hi);
+    return static_cast<int>(std::clamp(std::ceil((v + grow) / align) * align, 0.0, double(hi)));
   };
   const cv::Rect r(cv::Point(down(x0, frame.width), down(y0, frame.height)),
                    cv::Point(up(x1, frame.width), up(y1, frame.height)));
-  const cv::Rect whole(cv::Point(0, 0), frame);
   if (r.width < 2 * align || r.height < 2 * align || r.area() > 0.5 * whole.area()) return whole;
   return r;
 }
-
-}  // namespace
 
 void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
                            const LinkMotionOptions& o, std::vector<Link>* links) {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Links from the final layers (paper Sect. 3.3): the largest connected component of
-// each layer, its tight box, its RGBA texture (alpha = support), and its motion over
-// the whole window re-estimated with the support fixed.
+// Links from the final layers (paper Sect. 3.3): the connected components of each layer
+// (the paper: its largest alone), their tight boxes, RGBA textures (alpha = support),
+// and their motions over the whole window re-estimated with the supports fixed.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -42,13 +42,29 @@ struct LinkMotionOptions {
   int levels = 2;           // coarse-to-fine levels per frame
   int max_pixels = 12000;   // support pixels used per registration (an even subsample beyond this)
   double max_rms = 0.0;     // a frame is valid when its RMS residual is below this (0: 3.5 x the link's median)
-  double min_inside = 0.6;  // ... and at least this share of the support lands inside the frame
+  double min_inside = 0.6;  // ... and at least this share of the support lands inside the frame (see below)
   RegistrationOptions registration;
 };
 
+/// How far (level-0 px) a registration may end up from its predicted motion and still
+/// sample the frame it lands in: estimate_link_motions registers on pyramids of only the
+/// part of each frame within this of the links' predicted supports.
+constexpr int kReachPx = 40;
+
+/// That part of a frame of size `frame`: the boxes (reference frame) of the supports
+/// carried by their predicted motions, grown by kReachPx plus what the filters of a
+/// `levels`-level pyramid reach, with corners on multiples of 2^(levels-1) so that each
+/// level of the crop's pyramid is a crop of the frame's. The whole frame when that is
+/// over half of it (a background link), when no box is non-empty, or when the region
+/// is thinner than two pixels of the coarsest level.
+cv::Rect reachable_region(const std::vector<cv::Rect2d>& boxes, const std::vector<Affine2>& predicted, cv::Size frame,
+                          int levels);
+
 /// Re-estimates every link's motion for every frame of the window with its support
-/// fixed, walking outwards from the reference frame; `init[link]` (may be empty or
-/// partly invalid) seeds frames where the track clusters knew the motion.
+/// fixed, walking outwards from the reference frame; `init[link.layer]` (may be empty or
+/// partly invalid) seeds frames where the track clusters or the EM knew the motion, so
+/// links of one layer share their seed. A support that lands beyond kReachPx of its
+/// predicted place counts as outside the frame (RegistrationResult::inside).
 void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
                            const LinkMotionOptions& o, std::vector<Link>* links);
 

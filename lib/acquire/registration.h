@@ -89,8 +89,8 @@ struct RegistrationOptions {
 struct RegistrationResult {
   Affine2 motion;
   double cost = 0.0;    // weighted mean robust cost at the end
-  double rms = 0.0;     // weighted RMS residual of the pixels that stayed inside the frame
-  double inside = 0.0;  // weight fraction of the support that landed inside the frame
+  double rms = 0.0;     // weighted RMS residual of the pixels that stayed inside `frame`
+  double inside = 0.0;  // weight fraction of the support that landed inside `frame` (which may be a crop)
   int iterations = 0;
 };
 

@@ -91,6 +91,8 @@ TEST(EstimateJoint, IsTheSameJointWhicheverOrder) {
   EXPECT_NEAR(ab.s_a, ba.s_b, 1e-12);
   EXPECT_NEAR(ab.s_b, ba.s_a, 1e-12);
   EXPECT_NEAR(ab.log_confidence, ba.log_confidence, 1e-12);
+  // One area: which link turned is not taken from the order they come in.
+  EXPECT_NEAR(ab.relative_motion_px, ba.relative_motion_px, 1e-12);
 }
 
 TEST(EstimateJoint, TranslationNoiseAveragesOutWithMoreFrames) {
@@ -176,6 +178,27 @@ TEST(EstimateJoint, SmallButRealRotationIsSolved) {
   EXPECT_GT(j.relative_motion_px, JointParams{}.min_relative_px);
   EXPECT_NEAR(j.position.x, p.x, 1e-6);
   EXPECT_NEAR(j.position.y, p.y, 1e-6);
+}
+
+TEST(EstimateJoint, TinyRotationIsSolvedWhenTurningIsNotAsked) {
+  // Eq. 16 itself needs no more than the rotation floor: 0.002 rad a frame about p (at
+  // most ~2 degrees) pins p exactly once the 2 px turning test is off.
+  const Vec2 p{400, 300};
+  MotionTrack a, b;
+  for (int t = 0; t < 20; ++t) {
+    a.motion.push_back(Affine2::identity());
+    b.motion.push_back(Affine2::rotation_about(0.002 * t, p));
+    a.valid.push_back(true);
+    b.valid.push_back(true);
+  }
+  const LinkShape shape = shape_at(p, 100, 0, 100);
+  JointParams any_turn;
+  any_turn.min_relative_px = 0.0;
+  const JointCandidate j = estimate_joint(0, 1, a, b, shape, shape, any_turn);
+  ASSERT_TRUE(j.solvable);
+  EXPECT_NEAR(j.position.x, p.x, 1e-6);
+  EXPECT_NEAR(j.position.y, p.y, 1e-6);
+  EXPECT_FALSE(estimate_joint(0, 1, a, b, shape, shape, JointParams{}).solvable);
 }
 
 TEST(EstimateJoint, LinksThatHardlyTurnedHaveNoJoint) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "moving_disc.h"
 
 namespace mn::acquire {
@@ -53,6 +55,39 @@ double WorstOnDisc(const Affine2& a, const Affine2& b) {
   return worst;
 }
 
+TEST(ReachableRegion, IsTheCarriedBoxGrownAndAlignedToThePyramid) {
+  const cv::Size frame(640, 480);
+  const std::vector<cv::Rect2d> box = {{100, 100, 20, 10}};
+  // Two levels: grown by 40 + 8 px, corners on even pixels.
+  EXPECT_EQ(reachable_region(box, {Affine2::identity()}, frame, 2), cv::Rect(52, 52, 116, 106));
+  // Carried by the prediction first: x 130.5..150.5, y 93..103.
+  EXPECT_EQ(reachable_region(box, {Affine2::translation(30.5, -7)}, frame, 2), cv::Rect(82, 44, 118, 108));
+  // Three levels: grown by 40 + 16 px, corners on multiples of 4.
+  EXPECT_EQ(reachable_region(box, {Affine2::identity()}, frame, 3), cv::Rect(44, 44, 132, 124));
+  // Clamped to the frame at its corner.
+  EXPECT_EQ(reachable_region({{600, 450, 30, 25}}, {Affine2::identity()}, frame, 2), cv::Rect(552, 402, 88, 78));
+  // Two supports: the union of both.
+  EXPECT_EQ(
+      reachable_region({{100, 100, 20, 10}, {300, 200, 10, 10}}, {Affine2::identity(), Affine2::identity()}, frame, 2),
+      cv::Rect(52, 52, 306, 206));
+}
+
+TEST(ReachableRegion, IsTheWholeFrameWhenACropWouldNotHelpOrMeanNothing) {
+  const cv::Size frame(640, 480);
+  const cv::Rect whole(0, 0, 640, 480);
+  // Over half the frame: the background link.
+  EXPECT_EQ(reachable_region({{0, 0, 500, 400}}, {Affine2::identity()}, frame, 2), whole);
+  // No support, or only empty ones.
+  EXPECT_EQ(reachable_region({}, {}, frame, 2), whole);
+  EXPECT_EQ(reachable_region({{0, 0, 0, 0}}, {Affine2::identity()}, frame, 2), whole);
+  // Predicted far outside the frame, or a motion gone to NaN: defined, the whole frame.
+  EXPECT_EQ(reachable_region({{100, 100, 20, 10}}, {Affine2::translation(1e12, -1e12)}, frame, 2), whole);
+  EXPECT_EQ(reachable_region({{100, 100, 20, 10}}, {Affine2::translation(std::nan(""), 0)}, frame, 2), whole);
+  // An empty support beside a real one does not pull the origin in.
+  EXPECT_EQ(reachable_region({{0, 0, 0, 0}, {100, 100, 20, 10}}, {Affine2::identity(), Affine2::identity()}, frame, 2),
+            cv::Rect(52, 52, 116, 106));
+}
+
 TEST(EstimateLinkMotions, FollowsADriftingTurningDiscThroughTheWindow) {
   // The disc alone: its frames' pyramids cover only the part of each frame it can reach,
   // which must not change what the registration finds, 30 px and 0.38 rad from the start.
@@ -66,6 +101,20 @@ TEST(EstimateLinkMotions, FollowsADriftingTurningDiscThroughTheWindow) {
     EXPECT_TRUE(links[0].motion.valid[t]) << "frame " << t;
     EXPECT_LT(WorstOnDisc(links[0].motion.motion[t], DiscMotion(t)), 0.1) << "frame " << t;
   }
+}
+
+TEST(EstimateLinkMotions, FollowsTheDiscOnThreePyramidLevels) {
+  // A coarser pyramid aligns its crops to 4 px and grows them further; still exact.
+  using namespace moving_disc;
+  const FrameWindow w = Render(Affine2::identity(), true);
+  std::vector<Link> links(1);
+  links[0].mask = DiscMask();
+  describe_link(w.rgb[kRef], &links[0]);
+  LinkMotionOptions three;
+  three.levels = 3;
+  estimate_link_motions(w, kRef, {}, three, &links);
+  for (int t = 0; t < kFrames; ++t)
+    EXPECT_LT(WorstOnDisc(links[0].motion.motion[t], DiscMotion(t)), 0.1) << "frame " << t;
 }
 
 TEST(EstimateLinkMotions, FollowsTheDiscAndThePanningBackgroundTogether) {
