@@ -176,11 +176,12 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
         if (wk.seed && t < static_cast<int>(wk.seed->valid.size()) && wk.seed->valid[t])
           predicted[i] = wk.seed->motion[t];
       }
-      // Only the part of the frame the links can reach gets a pyramid: a limb's part in
-      // the split stage needs a few percent of it, and the pyramids were most of that
-      // stage's time. Motions stay in frame coordinates; the crop's origin is taken off
+      // With crop_to_reach, only the part of the frame the links can reach gets a
+      // pyramid: a limb's part in the split stage needs a few percent of it, and the
+      // pyramids were most of that stage's time. Motions stay in frame coordinates; the crop's origin is taken off
       // and put back around each registration.
-      const cv::Rect region = reachable_region(boxes, predicted, w.gray[t].size(), levels);
+      const cv::Rect region = o.crop_to_reach ? reachable_region(boxes, predicted, w.gray[t].size(), levels)
+                                              : cv::Rect(cv::Point(0, 0), w.gray[t].size());
       const std::vector<GradImage> pyr = grad_pyramid(w.gray[t](region), levels);
       for (int i = 0; i < L; ++i) {
         Walk& wk = walks[i];

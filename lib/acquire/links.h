@@ -44,11 +44,18 @@ struct LinkMotionOptions {
   double max_rms = 0.0;     // a frame is valid when its RMS residual is below this (0: 3.5 x the link's median)
   double min_inside = 0.6;  // ... and at least this share of the support lands inside the frame (see below)
   RegistrationOptions registration;
+  /// Register on pyramids of only the part of each frame the links can reach
+  /// (reachable_region) instead of the whole frame. It took a third off the split stage
+  /// (0.85-0.95 s instead of 1.28-1.97 s on upper-body seed 1) and left the scene matrix
+  /// as it was, but the slightly different supports it gives made the tracker lose both
+  /// elbows after the blanked frames of track_cli_test: off until that is understood.
+  bool crop_to_reach = false;
 };
 
 /// How far (level-0 px) a registration may end up from its predicted motion and still
-/// sample the frame it lands in: estimate_link_motions registers on pyramids of only the
-/// part of each frame within this of the links' predicted supports.
+/// sample the frame it lands in: with LinkMotionOptions::crop_to_reach,
+/// estimate_link_motions registers on pyramids of only the part of each frame within
+/// this of the links' predicted supports.
 constexpr int kReachPx = 40;
 
 /// That part of a frame of size `frame`: the boxes (reference frame) of the supports
@@ -63,8 +70,8 @@ cv::Rect reachable_region(const std::vector<cv::Rect2d>& boxes, const std::vecto
 /// Re-estimates every link's motion for every frame of the window with its support
 /// fixed, walking outwards from the reference frame; `init[link.layer]` (may be empty or
 /// partly invalid) seeds frames where the track clusters or the EM knew the motion, so
-/// links of one layer share their seed. A support that lands beyond kReachPx of its
-/// predicted place counts as outside the frame (RegistrationResult::inside).
+/// links of one layer share their seed. With crop_to_reach, a support that lands beyond
+/// kReachPx of its predicted place counts as outside the frame (RegistrationResult::inside).
 void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
                            const LinkMotionOptions& o, std::vector<Link>* links);
 

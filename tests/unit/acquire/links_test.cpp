@@ -88,6 +88,13 @@ TEST(ReachableRegion, IsTheWholeFrameWhenACropWouldNotHelpOrMeanNothing) {
             cv::Rect(52, 52, 116, 106));
 }
 
+// The motion options with pyramids cropped to what the links can reach (off by default).
+LinkMotionOptions Cropped() {
+  LinkMotionOptions o;
+  o.crop_to_reach = true;
+  return o;
+}
+
 TEST(EstimateLinkMotions, FollowsADriftingTurningDiscThroughTheWindow) {
   // The disc alone: its frames' pyramids cover only the part of each frame it can reach,
   // which must not change what the registration finds, 30 px and 0.38 rad from the start.
@@ -96,7 +103,7 @@ TEST(EstimateLinkMotions, FollowsADriftingTurningDiscThroughTheWindow) {
   std::vector<Link> links(1);
   links[0].mask = DiscMask();
   describe_link(w.rgb[kRef], &links[0]);
-  estimate_link_motions(w, kRef, {}, LinkMotionOptions{}, &links);
+  estimate_link_motions(w, kRef, {}, Cropped(), &links);
   for (int t = 0; t < kFrames; ++t) {
     EXPECT_TRUE(links[0].motion.valid[t]) << "frame " << t;
     EXPECT_LT(WorstOnDisc(links[0].motion.motion[t], DiscMotion(t)), 0.1) << "frame " << t;
@@ -110,7 +117,7 @@ TEST(EstimateLinkMotions, FollowsTheDiscOnThreePyramidLevels) {
   std::vector<Link> links(1);
   links[0].mask = DiscMask();
   describe_link(w.rgb[kRef], &links[0]);
-  LinkMotionOptions three;
+  LinkMotionOptions three = Cropped();
   three.levels = 3;
   estimate_link_motions(w, kRef, {}, three, &links);
   for (int t = 0; t < kFrames; ++t)
@@ -118,7 +125,8 @@ TEST(EstimateLinkMotions, FollowsTheDiscOnThreePyramidLevels) {
 }
 
 TEST(EstimateLinkMotions, FollowsTheDiscAndThePanningBackgroundTogether) {
-  // With the background as a second link every frame's whole pyramid is needed.
+  // The default, whole-frame pyramids (with the background as a second link, a crop
+  // would be the whole frame too).
   using namespace moving_disc;
   const Affine2 pan = Affine2::translation(0.8, -0.3);
   const FrameWindow w = Render(pan, true);
