@@ -56,6 +56,18 @@ Pair jointed_pair(Vec2 p, int frames) {
   return pair;
 }
 
+// 20 frames: link a still, link b turning about p by `rate` radians a frame.
+Pair turning_pair(Vec2 p, double rate) {
+  Pair pair;
+  for (int t = 0; t < 20; ++t) {
+    pair.a.motion.push_back(Affine2::identity());
+    pair.b.motion.push_back(Affine2::rotation_about(rate * t, p));
+    pair.a.valid.push_back(true);
+    pair.b.valid.push_back(true);
+  }
+  return pair;
+}
+
 LinkShape shape_at(Vec2 mean, double cxx, double cxy, double cyy) { return {mean, cxx, cxy, cyy, 100.0}; }
 
 TEST(EstimateJoint, RecoversTheCommonFixedPointExactly) {
@@ -164,13 +176,8 @@ TEST(EstimateJoint, DeformationAlongOneAxisOnlyHasNoJoint) {
 
 TEST(EstimateJoint, SmallButRealRotationIsSolved) {
   const Vec2 p{400, 300};
-  MotionTrack a, b;
-  for (int t = 0; t < 20; ++t) {
-    a.motion.push_back(Affine2::identity());
-    b.motion.push_back(Affine2::rotation_about(0.005 * t, p));  // at most ~5 degrees
-    a.valid.push_back(true);
-    b.valid.push_back(true);
-  }
+  const Pair pair = turning_pair(p, 0.005);  // at most ~5 degrees
+  const MotionTrack &a = pair.a, &b = pair.b;
   // A forearm-sized support (40 px standard deviation) turns by ~3 px RMS: enough.
   const LinkShape shape = shape_at(p, 1600, 0, 1600);
   const JointCandidate j = estimate_joint(0, 1, a, b, shape, shape, JointParams{});
@@ -184,13 +191,8 @@ TEST(EstimateJoint, TinyRotationIsSolvedWhenTurningIsNotAsked) {
   // Eq. 16 itself needs no more than the rotation floor: 0.002 rad a frame about p (at
   // most ~2 degrees) pins p exactly once the 2 px turning test is off.
   const Vec2 p{400, 300};
-  MotionTrack a, b;
-  for (int t = 0; t < 20; ++t) {
-    a.motion.push_back(Affine2::identity());
-    b.motion.push_back(Affine2::rotation_about(0.002 * t, p));
-    a.valid.push_back(true);
-    b.valid.push_back(true);
-  }
+  const Pair pair = turning_pair(p, 0.002);
+  const MotionTrack &a = pair.a, &b = pair.b;
   const LinkShape shape = shape_at(p, 100, 0, 100);
   JointParams any_turn;
   any_turn.min_relative_px = 0.0;
@@ -206,13 +208,8 @@ TEST(EstimateJoint, LinksThatHardlyTurnedHaveNoJoint) {
   // (10 px standard deviation) move 0.16 px RMS relative to the other, which estimation
   // noise matches anywhere. Its measure is reported even so, for the trace.
   const Vec2 p{400, 300};
-  MotionTrack a, b;
-  for (int t = 0; t < 20; ++t) {
-    a.motion.push_back(Affine2::identity());
-    b.motion.push_back(Affine2::rotation_about(0.001 * t, p));
-    a.valid.push_back(true);
-    b.valid.push_back(true);
-  }
+  const Pair pair = turning_pair(p, 0.001);
+  const MotionTrack &a = pair.a, &b = pair.b;
   const LinkShape small{p, 100, 0, 100, 400};
   const LinkShape large{{300, 300}, 4000, 0, 4000, 50000};
   const JointCandidate j = estimate_joint(0, 1, a, b, large, small, JointParams{});
