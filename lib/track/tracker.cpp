@@ -338,12 +338,19 @@ double Tracker::confidence(const Affine2* world, double* worst_link) const {
 const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int frame, std::int64_t t_us) {
   load_frame(gray, stride);
   double spread = 1.0;
-  if (lost_) {
+  // While LOST, a frame that found every link again is confirmed in the next one by a
+  // search of the usual width around what it found: searching widely again would
+  // scatter the particles off the user just found (the search's wide noise on a root
+  // alone moves a whole arm), and recovery would wait for two lucky frames in a row.
+  const bool searching = lost_ && good_frames_ == 0;
+  if (searching) {
     // Search widely: half the particles restart at the last good pose every frame, the
     // other half go on from where the last frame's search left them, so that the search
     // covers both "where the user was" and what has drifted from it.
     for (int k = 0; k < n_; k += 2) particles_[k] = last_good_;
     spread = cfg_.recovery_spread;
+  } else if (lost_) {
+    for (int k = 0; k < n_; ++k) particles_[k] = estimate_;  // from what the last frame found
   } else {
     // Constant velocity: every particle moves by the estimate's last (damped) motion.
     for (int k = 0; k < n_; ++k)
@@ -353,7 +360,7 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
   }
   // While searching, a second, narrower annealing layer (Deutscher et al.) settles what
   // the wide one found before the refinement, which only converges from near by.
-  for (double layer_spread : {spread, lost_ ? 1.0 : 0.0}) {
+  for (double layer_spread : {spread, searching ? 1.0 : 0.0}) {
     if (layer_spread <= 0) break;
     for (int k = 0; k < n_; ++k) particle_cost_[k] = 0;
     for (int i = 0; i < chain_.n; ++i) stage(i, layer_spread);

@@ -18,8 +18,9 @@
 //     within `inlier_residual`. Below `lost_confidence` for `lost_after` frames the
 //     state becomes LOST: the particles are then re-seeded each frame around the last
 //     good pose, widely, until every link's own share holds above `recover_confidence`
-//     and every link's cost is back near its usual one, for two frames. A LOST pose
-//     carries the last good pose (and the state says it is lost).
+//     and every link's cost is back near its usual one, for two frames: the first such
+//     frame is confirmed by a search of the usual width around what it found, not by a
+//     second wide one. A LOST pose carries the last good pose (and the state says it is lost).
 //
 // Memory: everything the frame loop touches (particles, transforms, template pixels,
 // the float frame and its gradients) is carved from one arena at creation; track()

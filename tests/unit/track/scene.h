@@ -76,12 +76,23 @@ struct ArmScene {
   }
 
   std::vector<std::uint8_t> render(const ChainParams& p) const {
+    // owner()'s test per pixel, with the chain's inverse transforms computed once.
+    Affine2 w[kMaxLinks], inv[3];
+    chain_transforms(chain, p, w);
+    for (int l = 0; l < 3; ++l) inv[l] = *w[l].inverse();
     std::vector<std::uint8_t> img(kW * kH);
     for (int y = 0; y < kH; ++y)
       for (int x = 0; x < kW; ++x) {
-        double rx = x, ry = y;
-        const int l = owner(p, x, y, &rx, &ry);
-        img[y * kW + x] = static_cast<std::uint8_t>(std::lround(std::clamp(texture(l, rx, ry), 0.0f, 255.0f)));
+        int l = 0;
+        Vec2 r{double(x), double(y)};
+        for (int k : {2, 1, 0}) {
+          const Vec2 q = inv[k].apply({double(x), double(y)});
+          if (inside(k, q.x, q.y)) {
+            l = k, r = q;
+            break;
+          }
+        }
+        img[y * kW + x] = static_cast<std::uint8_t>(std::lround(std::clamp(texture(l, r.x, r.y), 0.0f, 255.0f)));
       }
     return img;
   }

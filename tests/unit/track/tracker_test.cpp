@@ -76,6 +76,48 @@ TEST(Tracker, ReportsLostOnBlankFramesAndRecovers) {
   EXPECT_LE(back_at, 25 + 30) << "recovered too late (the issue allows 30 frames)";
 }
 
+// After a blank the swinging arm is somewhere else. The wide search that finds it again
+// is confirmed by a search of the usual width around what it found, not by a second
+// wide search that must be as lucky: once the search has found every link (its mean
+// share over 0.9 means each link's is over 0.7), the next frame is TRACKING.
+TEST(Tracker, OnceTheSearchFindsTheArmAgainTheNextFrameIsTracking) {
+  ArmScene s;
+  // The background's template thinned to every 8th pixel, as make_templates would
+  // subsample it: eight searches of 70 frames then take seconds, not a minute.
+  std::vector<LinkTemplate> templates = s.templates;
+  LinkTemplate thin;
+  for (std::size_t k = 0; k < templates[0].x.size(); k += 8) {
+    thin.x.push_back(templates[0].x[k]);
+    thin.y.push_back(templates[0].y[k]);
+    thin.value.push_back(templates[0].value[k]);
+    thin.weight.push_back(templates[0].weight[k]);
+  }
+  templates[0] = thin;
+  std::string why;
+  TrackerConfig cfg;
+  std::vector<std::vector<std::uint8_t>> frames(71);  // the same frames for every seed
+  for (int f = 1; f <= 70; ++f)
+    frames[f] =
+        f >= 15 && f < 25 ? std::vector<std::uint8_t>(ArmScene::kW * ArmScene::kH, 0) : s.render(ArmScene::motion(f));
+  int worst_delay = 0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    cfg.seed = seed;
+    auto t = Tracker::create(s.model, templates, cfg, &why);
+    ASSERT_TRUE(t) << why;
+    int found_at = -1, back_at = -1;
+    for (int f = 1; f <= 70; ++f) {
+      const Pose& p = t->track(frames[f].data(), ArmScene::kW, f, 0);
+      if (f < 25 || back_at > 0) continue;
+      if (p.state == TrackState::kTracking) back_at = f;
+      if (found_at < 0 && p.confidence > 0.9) found_at = f;
+    }
+    ASSERT_GT(found_at, 0) << "seed " << seed << ": the search never found the arm";
+    ASSERT_GT(back_at, 0) << "seed " << seed << ": never recovered";
+    worst_delay = std::max(worst_delay, back_at - found_at);
+  }
+  EXPECT_LE(worst_delay, 1) << "frames from the search's first good frame to TRACKING";
+}
+
 TEST(Templates, ComeFromTheTexturesSupportInTheFramesGray) {
   Model m;
   m.width = 100;
