@@ -45,11 +45,11 @@ struct LinkMotionOptions {
   double min_inside = 0.6;  // ... and at least this share of the support lands inside the frame (see below)
   RegistrationOptions registration;
   /// Register on pyramids of only the part of each frame the links can reach
-  /// (reachable_region) instead of the whole frame. It took a third off the split stage
-  /// (0.85-0.95 s instead of 1.28-1.97 s on upper-body seed 1) and left the scene matrix
-  /// as it was, but the slightly different supports it gives made the tracker lose both
-  /// elbows after the blanked frames of track_cli_test: off until that is understood.
-  bool crop_to_reach = false;
+  /// (reachable_region) instead of the whole frame. It takes a third off the split stage
+  /// (0.85-0.95 s instead of 1.28-1.97 s on upper-body seed 1; `bench` acquire_s 3.0 s
+  /// instead of 3.7 s) and leaves the scene matrix at 25 of 28. Off, each frame's whole
+  /// pyramid is built (the results differ in the last digits).
+  bool crop_to_reach = true;
 };
 
 /// How far (level-0 px) a registration may end up from its predicted motion and still
