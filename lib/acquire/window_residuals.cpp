@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "acquire/registration.h"
+#include "kernels/warp_kernels.h"
 
 namespace mn::acquire {
 
@@ -15,26 +16,16 @@ ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, c
   ResidualMaps r;
   for (cv::Mat* a : {&r.cost, &r.fails, &r.count}) *a = cv::Mat::zeros(mask.size(), CV_32F);
   const cv::Mat& i0 = w.gray[ref];
+  const cv::Rect in = roi & cv::Rect(cv::Point(0, 0), mask.size());
+  if (in.empty()) return r;
   for (int t : frames) {
-    const Affine2& a = m.motion[t];
     const cv::Mat& img = w.gray[t];
-    for (int y = roi.y; y < roi.y + roi.height; ++y) {
-      const std::uint8_t* mk = mask.ptr<std::uint8_t>(y);
-      const std::uint8_t* g0 = i0.ptr<std::uint8_t>(y);
-      float* c = r.cost.ptr<float>(y);
-      float* f = r.fails.ptr<float>(y);
-      float* n = r.count.ptr<float>(y);
-      for (int x = roi.x; x < roi.x + roi.width; ++x) {
-        if (!mk[x]) continue;
-        const Vec2 q = a.apply({double(x), double(y)});
-        float v;
-        if (!sample_bilinear_as<std::uint8_t>(img, q.x, q.y, &v)) continue;
-        const double res = std::fabs(g0[x] - v);
-        c[x] += static_cast<float>(std::min(res, cap));
-        f[x] += res > tau ? 1.0f : 0.0f;
-        n[x] += 1.0f;
-      }
-    }
+    const kernels::PlaneU8 plane{img.ptr<std::uint8_t>(), img.cols, img.rows, static_cast<std::ptrdiff_t>(img.step)};
+    const kernels::AffineF a = affine_f(m.motion[t]);
+    for (int y = in.y; y < in.y + in.height; ++y)
+      kernels::residual_row_u8(i0.ptr<std::uint8_t>(y), mask.ptr<std::uint8_t>(y), y, in.x, in.x + in.width, plane, a,
+                               static_cast<float>(tau), static_cast<float>(cap), r.cost.ptr<float>(y),
+                               r.fails.ptr<float>(y), r.count.ptr<float>(y));
   }
   return r;
 }

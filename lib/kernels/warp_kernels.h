@@ -5,7 +5,9 @@
 // - gaussian_loglik_row: the E-step's residual term (Eq. 3) for one row of I_0;
 // - huber_cost: the M-step's robust cost (what the line search compares);
 // - gauss_newton_sums: the M-step's normal equations J^T W J, J^T W r (Eq. 10, IRLS);
-// - mean_field_row: one mean-field sweep of the MRF posterior (the E-step's prior).
+// - mean_field_row: one mean-field sweep of the MRF posterior (the E-step's prior);
+// - residual_row_u8: a motion's residuals over the window on 8-bit frames (what the
+//   split stage and the support refinement judge a link's motion by).
 //
 // Each has a scalar reference (`*_reference`, warp_kernels_reference.cpp) that defines
 // it, in the same float arithmetic; the Highway versions (warp_kernels_hwy.cpp) run on
@@ -26,6 +28,15 @@ namespace mn::kernels {
 /// A single-channel float image; `stride` in floats.
 struct PlaneF {
   const float* data = nullptr;
+  int width = 0, height = 0;
+  std::ptrdiff_t stride = 0;
+};
+
+/// A single-channel 8-bit image; `stride` in bytes. Its rows lie in one buffer: the
+/// kernels read a 2x2 neighbourhood as two 32-bit words, the top one running up to two
+/// bytes into the next row, the bottom one starting two bytes before its own.
+struct PlaneU8 {
+  const std::uint8_t* data = nullptr;
   int width = 0, height = 0;
   std::ptrdiff_t stride = 0;
 };
@@ -86,6 +97,16 @@ struct LabelPlanes {
 };
 void mean_field_row(const LabelPlanes& p, int y, float beta);
 void mean_field_row_reference(const LabelPlanes& p, int y, float beta);
+
+/// One row of a motion's residual maps: for x in [x_begin, x_end) with mask_row[x] != 0
+/// whose m(x, y) samples inside the frame, r = |ref_row[x] - frame(m(x, y))| adds
+/// min(r, cap) to cost[x], 1 to fails[x] when r > tau, and 1 to count[x].
+void residual_row_u8(const std::uint8_t* ref_row, const std::uint8_t* mask_row, int y, int x_begin, int x_end,
+                     const PlaneU8& frame, const AffineF& m, float tau, float cap, float* cost, float* fails,
+                     float* count);
+void residual_row_u8_reference(const std::uint8_t* ref_row, const std::uint8_t* mask_row, int y, int x_begin, int x_end,
+                               const PlaneU8& frame, const AffineF& m, float tau, float cap, float* cost, float* fails,
+                               float* count);
 
 /// The Highway target the kernels above dispatch to on this CPU (for tests).
 std::int64_t warp_kernels_target();

@@ -60,29 +60,41 @@ HWY_INLINE void Locate(const PlaneF& p, VF qx, VF qy, VI* index, VF* fx, VF* fy,
   *inside_out = inside;
 }
 
+// The bilinear blend of a 2x2 neighbourhood (v_yx), in scalar::sample's order.
+HWY_INLINE VF Blend(VF v00, VF v01, VF v10, VF v11, VF fx, VF fy) {
+  const VF top = hn::MulAdd(fx, hn::Sub(v01, v00), v00);
+  const VF bottom = hn::MulAdd(fx, hn::Sub(v11, v10), v10);
+  return hn::MulAdd(fy, hn::Sub(bottom, top), top);
+}
+
 HWY_INLINE VF Sample(const PlaneF& p, VI index, VF fx, VF fy) {
   const DF df;
   const float* r0 = p.data;
   const float* r1 = p.data + p.stride;
   const VF v00 = hn::GatherIndex(df, r0, index), v01 = hn::GatherIndex(df, r0 + 1, index);
   const VF v10 = hn::GatherIndex(df, r1, index), v11 = hn::GatherIndex(df, r1 + 1, index);
-  const VF top = hn::MulAdd(fx, hn::Sub(v01, v00), v00);
-  const VF bottom = hn::MulAdd(fx, hn::Sub(v11, v10), v10);
-  return hn::MulAdd(fy, hn::Sub(bottom, top), top);
+  return Blend(v00, v01, v10, v11, fx, fy);
 }
 
 // ------------------------------------------------------------------ E-step residual term
 
+// Locate for the vector of row pixels starting at x0, whose warp's constant terms are
+// cx = a12 y + tx and cy = a22 y + ty (the reference's own).
+HWY_INLINE void LocateRow(const PlaneF& p, const AffineF& m, float x0, float cx, float cy, VI* index, VF* fx, VF* fy,
+                          MF* inside) {
+  const DF df;
+  const VF x = hn::Add(hn::Iota(df, 0.0f), hn::Set(df, x0));
+  Locate(p, hn::MulAdd(hn::Set(df, m.a11), x, hn::Set(df, cx)), hn::MulAdd(hn::Set(df, m.a21), x, hn::Set(df, cy)),
+         index, fx, fy, inside);
+}
+
 HWY_INLINE void LoglikBlock(const float* ref, float x0, float cx, float cy, const PlaneF& frame, const AffineF& m,
                             float log_norm, float inv2s2, float outlier_log, float* out) {
   const DF df;
-  const VF x = hn::Add(hn::Iota(df, 0.0f), hn::Set(df, x0));
-  const VF qx = hn::MulAdd(hn::Set(df, m.a11), x, hn::Set(df, cx));
-  const VF qy = hn::MulAdd(hn::Set(df, m.a21), x, hn::Set(df, cy));
   VI index;
   VF fx, fy;
   MF inside;
-  Locate(frame, qx, qy, &index, &fx, &fy, &inside);
+  LocateRow(frame, m, x0, cx, cy, &index, &fx, &fy, &inside);
   const VF r = hn::Sub(hn::LoadU(df, ref), Sample(frame, index, fx, fy));
   const VF ll = hn::NegMulAdd(hn::Set(df, inv2s2), hn::Mul(r, r), hn::Set(df, log_norm));
   const VF add = hn::IfThenElse(inside, ll, hn::Set(df, outlier_log));
@@ -315,6 +327,62 @@ void MeanFieldRow(const LabelPlanes& p, int y, float beta) {
   scalar::mean_field_pixel(p, y, w - 1, beta);
 }
 
+// ------------------------------------------------------------------ residual maps on 8-bit frames
+
+// A vector of 8-bit pixels as float lanes.
+HWY_INLINE VF LoadBytes(const std::uint8_t* p) {
+  const DF df;
+  const DI di;
+  const hn::Rebind<std::uint8_t, DI> d8;
+  return hn::ConvertTo(df, hn::PromoteTo(di, hn::LoadU(d8, p)));
+}
+
+// Bilinear sample of an 8-bit plane at Locate's index (a byte offset, as the stride is
+// in bytes): the top pair is the low two bytes of the 32-bit word at the index, the
+// bottom pair the high two of the word two bytes before the next row's (so that
+// neither word reaches past the plane's last byte).
+HWY_INLINE VF SampleBytes(const PlaneU8& p, VI index, VF fx, VF fy) {
+  static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the byte order of the words read");
+  const DF df;
+  const DI di;
+  const auto* base = reinterpret_cast<const std::int32_t*>(p.data);
+  const VI top_word = hn::GatherOffset(di, base, index);
+  const VI bottom_word =
+      hn::GatherOffset(di, base, hn::Add(index, hn::Set(di, static_cast<std::int32_t>(p.stride - 2))));
+  const VI byte = hn::Set(di, 0xFF);
+  const VF v00 = hn::ConvertTo(df, hn::And(top_word, byte));
+  const VF v01 = hn::ConvertTo(df, hn::And(hn::ShiftRight<8>(top_word), byte));
+  const VF v10 = hn::ConvertTo(df, hn::And(hn::ShiftRight<16>(bottom_word), byte));
+  const VF v11 = hn::ConvertTo(df, hn::And(hn::ShiftRight<24>(bottom_word), byte));
+  return Blend(v00, v01, v10, v11, fx, fy);
+}
+
+void ResidualRowU8(const std::uint8_t* ref_row, const std::uint8_t* mask_row, int y, int x_begin, int x_end,
+                   const PlaneU8& frame, const AffineF& m, float tau, float cap, float* cost, float* fails,
+                   float* count) {
+  const DF df;
+  const int n = static_cast<int>(hn::Lanes(df));
+  const float cx = m.a12 * static_cast<float>(y) + m.tx, cy = m.a22 * static_cast<float>(y) + m.ty;
+  const PlaneF dims{nullptr, frame.width, frame.height, frame.stride};  // Locate reads only the size
+  const VF zero = hn::Zero(df), one = hn::Set(df, 1.0f), vtau = hn::Set(df, tau), vcap = hn::Set(df, cap);
+  int x = x_begin;
+  for (; x + n <= x_end; x += n) {
+    const MF in_mask = hn::Ne(LoadBytes(mask_row + x), zero);
+    if (hn::AllFalse(df, in_mask)) continue;
+    VI index;
+    VF fx, fy;
+    MF inside;
+    LocateRow(dims, m, static_cast<float>(x), cx, cy, &index, &fx, &fy, &inside);
+    const MF valid = hn::And(in_mask, inside);
+    const VF r = hn::Abs(hn::Sub(LoadBytes(ref_row + x), SampleBytes(frame, index, fx, fy)));
+    hn::StoreU(hn::Add(hn::LoadU(df, cost + x), hn::IfThenElseZero(valid, hn::Min(r, vcap))), df, cost + x);
+    hn::StoreU(hn::Add(hn::LoadU(df, fails + x), hn::IfThenElseZero(hn::And(valid, hn::Gt(r, vtau)), one)), df,
+               fails + x);
+    hn::StoreU(hn::Add(hn::LoadU(df, count + x), hn::IfThenElseZero(valid, one)), df, count + x);
+  }
+  for (; x < x_end; ++x) scalar::residual_pixel(ref_row, mask_row, x, cx, cy, frame, m, tau, cap, cost, fails, count);
+}
+
 std::int64_t CompiledTarget() { return HWY_TARGET; }
 
 }  // namespace
@@ -329,6 +397,7 @@ HWY_EXPORT(GaussianLoglikRow);
 HWY_EXPORT(HuberCost);
 HWY_EXPORT(GaussNewtonSums);
 HWY_EXPORT(MeanFieldRow);
+HWY_EXPORT(ResidualRowU8);
 HWY_EXPORT(CompiledTarget);
 
 namespace {
@@ -359,6 +428,16 @@ void gauss_newton_sums(const Support& s, const PlaneF& image, const PlaneF& gx, 
 }
 
 void mean_field_row(const LabelPlanes& p, int y, float beta) { HWY_DYNAMIC_DISPATCH(MeanFieldRow)(p, y, beta); }
+
+void residual_row_u8(const std::uint8_t* ref_row, const std::uint8_t* mask_row, int y, int x_begin, int x_end,
+                     const PlaneU8& frame, const AffineF& m, float tau, float cap, float* cost, float* fails,
+                     float* count) {
+  // The words read need two rows and 32-bit byte offsets.
+  if (frame.width < 2 || frame.height < 2 || frame.stride < frame.width ||
+      frame.stride * static_cast<std::ptrdiff_t>(frame.height) >= (1LL << 31) - 1)
+    return residual_row_u8_reference(ref_row, mask_row, y, x_begin, x_end, frame, m, tau, cap, cost, fails, count);
+  HWY_DYNAMIC_DISPATCH(ResidualRowU8)(ref_row, mask_row, y, x_begin, x_end, frame, m, tau, cap, cost, fails, count);
+}
 
 std::int64_t warp_kernels_target() { return HWY_DYNAMIC_DISPATCH(CompiledTarget)(); }
 

@@ -24,6 +24,14 @@ void gaussian_loglik_row_reference(const float* ref_row, int y, int width, const
   }
 }
 
+void residual_row_u8_reference(const std::uint8_t* ref_row, const std::uint8_t* mask_row, int y, int x_begin, int x_end,
+                               const PlaneU8& frame, const AffineF& m, float tau, float cap, float* cost, float* fails,
+                               float* count) {
+  const float cx = m.a12 * static_cast<float>(y) + m.tx, cy = m.a22 * static_cast<float>(y) + m.ty;
+  for (int x = x_begin; x < x_end; ++x)
+    scalar::residual_pixel(ref_row, mask_row, x, cx, cy, frame, m, tau, cap, cost, fails, count);
+}
+
 CostSums huber_cost_reference(const Support& s, const PlaneF& frame, const AffineF& m, float c) {
   CostSums t;
   for (std::size_t i = 0; i < s.n; ++i) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "kernels/warp_kernels.h"
 
@@ -25,6 +26,34 @@ inline bool sample(const PlaneF& p, float x, float y, float* out) {
   const float bottom = std::fma(fx, r1[1] - r1[0], r1[0]);
   *out = std::fma(fy, bottom - top, top);
   return true;
+}
+
+/// The same sample of an 8-bit plane.
+inline bool sample(const PlaneU8& p, float x, float y, float* out) {
+  if (!(x >= 0.0f && y >= 0.0f && x <= static_cast<float>(p.width - 1) && y <= static_cast<float>(p.height - 1)))
+    return false;
+  const int x0 = std::min(static_cast<int>(x), p.width - 2), y0 = std::min(static_cast<int>(y), p.height - 2);
+  const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
+  const std::uint8_t* r0 = p.data + y0 * p.stride + x0;
+  const std::uint8_t* r1 = r0 + p.stride;
+  const float top = std::fma(fx, static_cast<float>(r0[1]) - static_cast<float>(r0[0]), static_cast<float>(r0[0]));
+  const float bottom = std::fma(fx, static_cast<float>(r1[1]) - static_cast<float>(r1[0]), static_cast<float>(r1[0]));
+  *out = std::fma(fy, bottom - top, top);
+  return true;
+}
+
+/// One pixel of residual_row_u8.
+inline void residual_pixel(const std::uint8_t* ref_row, const std::uint8_t* mask_row, int x, float cx, float cy,
+                           const PlaneU8& frame, const AffineF& m, float tau, float cap, float* cost, float* fails,
+                           float* count) {
+  if (!mask_row[x]) return;
+  const float fx = static_cast<float>(x);
+  float v;
+  if (!sample(frame, std::fma(m.a11, fx, cx), std::fma(m.a21, fx, cy), &v)) return;
+  const float r = std::fabs(static_cast<float>(ref_row[x]) - v);
+  cost[x] += std::min(r, cap);
+  fails[x] += r > tau ? 1.0f : 0.0f;
+  count[x] += 1.0f;
 }
 
 inline float huber(float r, float c) {

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../expect_targets.h"
@@ -162,7 +163,69 @@ TEST_P(WarpKernels, MeanFieldRowMatchesReference) {
     }
 }
 
+// An 8-bit frame in a buffer exactly as long as its rows need (the last row unpadded),
+// so that a read past it is caught by the sanitizers.
+struct Bytes {
+  std::vector<std::uint8_t> store;
+  PlaneU8 plane;
+  Bytes(int w, int h, int pad, std::uint32_t seed) : store(static_cast<std::size_t>((w + pad) * (h - 1) + w)) {
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> u(0, 255);
+    for (std::uint8_t& v : store) v = static_cast<std::uint8_t>(u(rng));
+    plane = {store.data(), w, h, w + pad};
+  }
+};
+
+TEST_P(WarpKernels, ResidualRowU8MatchesReference) {
+  for (int w : {2, 3, 7, 15, 16, 17, 33, 65, 641})
+    for (int h : {2, 5})
+      for (int pad : {0, 1, 3}) {
+        const Bytes frame(w, h, pad, 7 + w + pad);
+        const Bytes ref(w + 2, 1, 0, 31 + w);
+        std::vector<std::uint8_t> mask(w + 2);
+        for (int x = 0; x < w + 2; ++x) mask[x] = (x * 7) % 5 ? 255 : 0;
+        // kMotion (points on and off the frame), and the identity on the last row, whose
+        // 2x2 neighbourhoods end at the frame's last byte.
+        for (const auto& [m, y] : {std::pair{kMotion, 1}, std::pair{AffineF{}, h - 1}})
+          for (int begin : {0, 1}) {
+            std::vector<float> simd[3], scalar[3];
+            for (int k = 0; k < 3; ++k) simd[k] = scalar[k] = std::vector<float>(w + 2, 0.5f * k);
+            residual_row_u8(ref.store.data(), mask.data(), y, begin, w, frame.plane, m, 10.37f, 40.0f, simd[0].data(),
+                            simd[1].data(), simd[2].data());
+            residual_row_u8_reference(ref.store.data(), mask.data(), y, begin, w, frame.plane, m, 10.37f, 40.0f,
+                                      scalar[0].data(), scalar[1].data(), scalar[2].data());
+            for (int x = 0; x < w + 2; ++x) {
+              ASSERT_NEAR(simd[0][x], scalar[0][x], 1e-3f) << "w " << w << " h " << h << " pad " << pad << " x " << x;
+              ASSERT_EQ(simd[1][x], scalar[1][x]) << "w " << w << " h " << h << " pad " << pad << " x " << x;
+              ASSERT_EQ(simd[2][x], scalar[2][x]) << "w " << w << " h " << h << " pad " << pad << " x " << x;
+            }
+          }
+      }
+}
+
 // ------------------------------------------------------------------ the reference itself
+
+TEST(WarpKernelsReference, ResidualRowOfAShiftedFrameAddsOnlyWhereItSamples) {
+  // frame(x, y) = ref(x - 2) + 30 on every row: under the motion x' = x + 2 each pixel
+  // whose x + 2 lies in the frame sees residual 30 exactly; the others add nothing.
+  const int w = 12, h = 3;
+  std::vector<std::uint8_t> ref(w), mask(w, 255), frame(w * h);
+  for (int x = 0; x < w; ++x) ref[x] = static_cast<std::uint8_t>(10 + 9 * x);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) frame[y * w + x] = static_cast<std::uint8_t>(x >= 2 ? ref[x - 2] + 30 : 0);
+  mask[4] = 0;
+  std::vector<float> cost(w), fails(w), count(w);
+  AffineF shift;
+  shift.tx = 2.0f;
+  residual_row_u8_reference(ref.data(), mask.data(), 1, 0, w, {frame.data(), w, h, w}, shift, 20.0f, 25.0f, cost.data(),
+                            fails.data(), count.data());
+  for (int x = 0; x < w; ++x) {
+    const bool sampled = x != 4 && x + 2 <= w - 1;
+    EXPECT_EQ(count[x], sampled ? 1.0f : 0.0f) << x;
+    EXPECT_EQ(cost[x], sampled ? 25.0f : 0.0f) << x;  // 30, capped at 25
+    EXPECT_EQ(fails[x], sampled ? 1.0f : 0.0f) << x;  // 30 > tau = 20
+  }
+}
 
 TEST(WarpKernelsReference, SamplesALinearRampExactly) {
   // I(x, y) = 2x + 3y: bilinear sampling reproduces it anywhere inside, edges included.
