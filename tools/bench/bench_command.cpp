@@ -14,9 +14,9 @@
 //                              (elliptic alpha in a 300x300 and four 40x110 boxes), 200
 //                              perturbed poses each; OpenCV time / Highway time
 //   acquire_s                  wall time of acquire_model on the upper-body window
-//                              (60 frames, 640x480, N_F = 4), one thread
-//   acquire_peak_mib           how far that raised the process's peak resident memory
-//                              (the 60 input frames it is given are not included)
+//                              (60 frames, 640x480, N_F = 4), one thread: the fastest of 3 runs
+//   acquire_peak_mib           how far the first run raised the process's peak resident
+//                              memory (the 60 input frames it is given are not included)
 //   track_fps                  frames a second tracking that window's acquired model
 //                              from its reference frame through frame 159 of the same sequence (640x480,
 //                              the tracker's default particle count), one thread
@@ -184,11 +184,19 @@ AcquireFigures bench_acquire() {
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("bench: rendering upper-body failed");
   const acquire::FrameWindow window = read_window(dir, 60);
   const double before = peak_rss_mib();
-  const auto t0 = std::chrono::steady_clock::now();
-  const acquire::AcquireResult r = acquire::acquire_model(window, acquire::AcquireOptions{});
   AcquireFigures f;
-  f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  f.peak_mib = peak_rss_mib() - before;
+  acquire::AcquireResult r;
+  // The fastest of kAcquireRuns: on a shared machine one run's wall time swings by a
+  // third with what else the host runs; the peak is the first run's rise (the later
+  // runs reuse what it freed).
+  constexpr int kAcquireRuns = 3;
+  for (int run = 0; run < kAcquireRuns; ++run) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r = acquire::acquire_model(window, acquire::AcquireOptions{});
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    f.seconds = run == 0 ? s : std::min(f.seconds, s);
+    if (run == 0) f.peak_mib = peak_rss_mib() - before;
+  }
   f.joints = static_cast<int>(r.model.joints.size());
   if (r.ok()) {
     const acquire::FrameWindow all = read_window(dir, 160);
