@@ -28,10 +28,14 @@ inline bool sample(const PlaneF& p, float x, float y, float* out) {
   return true;
 }
 
-/// The same sample of an 8-bit plane.
+/// The same sample of an 8-bit plane; on a plane one pixel wide or high, the nearest pixel.
 inline bool sample(const PlaneU8& p, float x, float y, float* out) {
   if (!(x >= 0.0f && y >= 0.0f && x <= static_cast<float>(p.width - 1) && y <= static_cast<float>(p.height - 1)))
     return false;
+  if (p.width < 2 || p.height < 2) {
+    *out = p.data[static_cast<std::ptrdiff_t>(std::lround(y)) * p.stride + std::lround(x)];
+    return true;
+  }
   const int x0 = std::min(static_cast<int>(x), p.width - 2), y0 = std::min(static_cast<int>(y), p.height - 2);
   const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
   const std::uint8_t* r0 = p.data + y0 * p.stride + x0;

@@ -345,8 +345,8 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
   const bool searching = lost_ && good_frames_ == 0;
   if (searching) {
     // Search widely: half the particles restart at the last good pose every frame, the
-    // other half go on from where the last frame's search left them, so that the search
-    // covers both "where the user was" and what has drifted from it.
+    // other half go on from where the last frame's search (or failed confirmation) left
+    // them, so that the search covers both "where the user was" and what has drifted from it.
     for (int k = 0; k < n_; k += 2) particles_[k] = last_good_;
     spread = cfg_.recovery_spread;
   } else if (lost_) {

@@ -62,7 +62,7 @@ struct TrackerConfig {
   double recover_confidence = 0.7;
   double recover_cost_ratio = 2.0;   // ... and every link's cost within this of its usual one
   double recover_cost_floor = 40.0;  // ... plus this (gray levels squared: noise's own share)
-  double recovery_spread = 4.0;      // noise multiple while LOST
+  double recovery_spread = 4.0;      // noise multiple while LOST and searching (not while confirming)
   std::uint64_t seed = 1;
 };
 

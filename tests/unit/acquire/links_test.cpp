@@ -88,7 +88,8 @@ TEST(ReachableRegion, IsTheWholeFrameWhenACropWouldNotHelpOrMeanNothing) {
             cv::Rect(52, 52, 116, 106));
 }
 
-// The motion options with pyramids cropped to what the links can reach (off by default).
+// The motion options with pyramids cropped to what the links can reach (the default,
+// set here so that each test says which path it covers).
 LinkMotionOptions Cropped() {
   LinkMotionOptions o;
   o.crop_to_reach = true;
@@ -125,8 +126,8 @@ TEST(EstimateLinkMotions, FollowsTheDiscOnThreePyramidLevels) {
 }
 
 TEST(EstimateLinkMotions, FollowsTheDiscAndThePanningBackgroundTogether) {
-  // The default, whole-frame pyramids (with the background as a second link, a crop
-  // would be the whole frame too).
+  // Whole-frame pyramids (crop_to_reach off; with the background as a second link, a
+  // crop would be the whole frame too).
   using namespace moving_disc;
   const Affine2 pan = Affine2::translation(0.8, -0.3);
   const FrameWindow w = Render(pan, true);
@@ -134,7 +135,9 @@ TEST(EstimateLinkMotions, FollowsTheDiscAndThePanningBackgroundTogether) {
   links[0].mask = DiscMask();
   links[1].mask = 255 - DiscMask();
   for (Link& l : links) describe_link(w.rgb[kRef], &l);
-  estimate_link_motions(w, kRef, {}, LinkMotionOptions{}, &links);
+  LinkMotionOptions whole;
+  whole.crop_to_reach = false;
+  estimate_link_motions(w, kRef, {}, whole, &links);
   for (int t = 0; t < kFrames; ++t) {
     const Affine2 cam = CameraAt(t, pan);
     EXPECT_LT(WorstOnDisc(links[0].motion.motion[t], compose(cam, DiscMotion(t))), 0.1) << "frame " << t;

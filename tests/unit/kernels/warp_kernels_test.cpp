@@ -164,7 +164,8 @@ TEST_P(WarpKernels, MeanFieldRowMatchesReference) {
 }
 
 // An 8-bit frame in a buffer exactly as long as its rows need (the last row unpadded),
-// so that a read past it is caught by the sanitizers.
+// so that a read past it is caught by AddressSanitizer on the targets whose gathers are
+// plain loads (SSSE3, SSE4, EMU128, scalar; AVX2's gather instruction is not instrumented).
 struct Bytes {
   std::vector<std::uint8_t> store;
   PlaneU8 plane;

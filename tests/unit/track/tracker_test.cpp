@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "scene.h"
@@ -76,14 +77,9 @@ TEST(Tracker, ReportsLostOnBlankFramesAndRecovers) {
   EXPECT_LE(back_at, 25 + 30) << "recovered too late (the issue allows 30 frames)";
 }
 
-// After a blank the swinging arm is somewhere else. The wide search that finds it again
-// is confirmed by a search of the usual width around what it found, not by a second
-// wide search that must be as lucky: once the search has found every link (its mean
-// share over 0.9 means each link's is over 0.7), the next frame is TRACKING.
-TEST(Tracker, OnceTheSearchFindsTheArmAgainTheNextFrameIsTracking) {
-  ArmScene s;
-  // The background's template thinned to every 8th pixel, as make_templates would
-  // subsample it: eight searches of 70 frames then take seconds, not a minute.
+// The scene's templates with the background's thinned to every 8th pixel, as
+// make_templates would subsample it: searches over many frames then take seconds.
+std::vector<LinkTemplate> ThinBackground(const ArmScene& s) {
   std::vector<LinkTemplate> templates = s.templates;
   LinkTemplate thin;
   for (std::size_t k = 0; k < templates[0].x.size(); k += 8) {
@@ -93,6 +89,16 @@ TEST(Tracker, OnceTheSearchFindsTheArmAgainTheNextFrameIsTracking) {
     thin.weight.push_back(templates[0].weight[k]);
   }
   templates[0] = thin;
+  return templates;
+}
+
+// After a blank the swinging arm is somewhere else. The wide search that finds it again
+// is confirmed by a search of the usual width around what it found, not by a second
+// wide search that must be as lucky: once the search has found every link (its mean
+// share over 0.9 means each link's is over 0.7), the next frame is TRACKING, and right.
+TEST(Tracker, OnceTheSearchFindsTheArmAgainTheNextFrameIsTracking) {
+  ArmScene s;
+  const std::vector<LinkTemplate> templates = ThinBackground(s);
   std::string why;
   TrackerConfig cfg;
   std::vector<std::vector<std::uint8_t>> frames(71);  // the same frames for every seed
@@ -108,7 +114,11 @@ TEST(Tracker, OnceTheSearchFindsTheArmAgainTheNextFrameIsTracking) {
     for (int f = 1; f <= 70; ++f) {
       const Pose& p = t->track(frames[f].data(), ArmScene::kW, f, 0);
       if (f < 25 || back_at > 0) continue;
-      if (p.state == TrackState::kTracking) back_at = f;
+      if (p.state == TrackState::kTracking) {
+        back_at = f;
+        for (int j = 0; j < 2; ++j)
+          EXPECT_LT(JointError(p, s, ArmScene::motion(f), j), 2.0) << "seed " << seed << " joint " << j;
+      }
       if (found_at < 0 && p.confidence > 0.9) found_at = f;
     }
     ASSERT_GT(found_at, 0) << "seed " << seed << ": the search never found the arm";
@@ -116,6 +126,34 @@ TEST(Tracker, OnceTheSearchFindsTheArmAgainTheNextFrameIsTracking) {
     worst_delay = std::max(worst_delay, back_at - found_at);
   }
   EXPECT_LE(worst_delay, 1) << "frames from the search's first good frame to TRACKING";
+}
+
+// The confirmation starts where the search's first good frame left it; it must not make
+// a background that matches vouch for an arm that is gone: with the arm out of the
+// picture after the blank, the state stays LOST.
+TEST(Tracker, StaysLostWhileTheArmIsGone) {
+  ArmScene s;
+  const std::vector<LinkTemplate> templates = ThinBackground(s);
+  std::vector<std::uint8_t> background(ArmScene::kW * ArmScene::kH);
+  for (int y = 0; y < ArmScene::kH; ++y)
+    for (int x = 0; x < ArmScene::kW; ++x)
+      background[y * ArmScene::kW + x] =
+          static_cast<std::uint8_t>(std::lround(std::clamp(ArmScene::texture(0, x, y), 0.0f, 255.0f)));
+  const std::vector<std::uint8_t> black(ArmScene::kW * ArmScene::kH, 0);
+  std::string why;
+  TrackerConfig cfg;
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    cfg.seed = seed;
+    auto t = Tracker::create(s.model, templates, cfg, &why);
+    ASSERT_TRUE(t) << why;
+    for (int f = 1; f <= 60; ++f) {
+      const auto img = f < 15 ? s.render(ArmScene::motion(f)) : f < 25 ? black : background;
+      const Pose& p = t->track(img.data(), ArmScene::kW, f, 0);
+      if (f >= 25) {
+        ASSERT_EQ(p.state, TrackState::kLost) << "seed " << seed << " frame " << f;
+      }
+    }
+  }
 }
 
 TEST(Templates, ComeFromTheTexturesSupportInTheFramesGray) {
