@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "acquire/colour_parts.h"
 #include "acquire/motion_hypotheses.h"
@@ -132,6 +133,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     ResidualMaps a, b;
     cv::Rect roi;
     bool lost = false;
+    std::string why_lost;  // for the trace
     for (int round = 0; round < o.rounds && !lost; ++round) {
       std::vector<Link> one(1);
       one[0].mask = part;
@@ -144,6 +146,8 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
       for (int t : frames)
         if (pm.valid[t]) common.push_back(t);
       if (common.size() < 4) {
+        why_lost = "round " + std::to_string(round + 1) + ": valid in " + std::to_string(common.size()) + " of " +
+                   std::to_string(frames.size()) + " compared frames";
         lost = true;
         break;
       }
@@ -173,6 +177,8 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
       moved &= in_roi;
       const cv::Mat next = largest_component(moved, &part);
       if (cv::countNonZero(next) < min_area / 2) {
+        why_lost = "round " + std::to_string(round + 1) + ": support down to " +
+                   std::to_string(cv::countNonZero(next)) + " px";
         lost = true;
         break;
       }
@@ -180,7 +186,8 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     }
     const Vec2 centre = shape_from_mask(part).mean;
     if (lost) {
-      tracef(o.trace, "split: link %zu part at (%.0f, %.0f): lost its own motion", i, centre.x, centre.y);
+      tracef(o.trace, "split: link %zu part at (%.0f, %.0f): lost its own motion (%s)", i, centre.x, centre.y,
+             why_lost.c_str());
       continue;
     }
 
