@@ -14,34 +14,25 @@ namespace mn::kernels::scalar {
 inline float warp_x(const AffineF& m, float x, float y) { return std::fma(m.a11, x, std::fma(m.a12, y, m.tx)); }
 inline float warp_y(const AffineF& m, float x, float y) { return std::fma(m.a21, x, std::fma(m.a22, y, m.ty)); }
 
-/// Bilinear sample (see warp_kernels.h); false outside [0, w-1] x [0, h-1].
-inline bool sample(const PlaneF& p, float x, float y, float* out) {
-  if (!(x >= 0.0f && y >= 0.0f && x <= static_cast<float>(p.width - 1) && y <= static_cast<float>(p.height - 1)))
-    return false;
-  const int x0 = std::min(static_cast<int>(x), p.width - 2), y0 = std::min(static_cast<int>(y), p.height - 2);
-  const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
-  const float* r0 = p.data + y0 * p.stride + x0;
-  const float* r1 = r0 + p.stride;
-  const float top = std::fma(fx, r0[1] - r0[0], r0[0]);
-  const float bottom = std::fma(fx, r1[1] - r1[0], r1[0]);
-  *out = std::fma(fy, bottom - top, top);
-  return true;
-}
-
-/// The same sample of an 8-bit plane; on a plane one pixel wide or high, the nearest pixel.
-inline bool sample(const PlaneU8& p, float x, float y, float* out) {
+/// Bilinear sample (see warp_kernels.h) of a PlaneF or a PlaneU8; false outside
+/// [0, w-1] x [0, h-1]. On a plane one pixel wide or high, the nearest pixel (the
+/// kernels send such planes here).
+template <class Plane>
+inline bool sample(const Plane& p, float x, float y, float* out) {
   if (!(x >= 0.0f && y >= 0.0f && x <= static_cast<float>(p.width - 1) && y <= static_cast<float>(p.height - 1)))
     return false;
   if (p.width < 2 || p.height < 2) {
-    *out = p.data[static_cast<std::ptrdiff_t>(std::lround(y)) * p.stride + std::lround(x)];
+    *out = static_cast<float>(p.data[static_cast<std::ptrdiff_t>(std::lround(y)) * p.stride + std::lround(x)]);
     return true;
   }
   const int x0 = std::min(static_cast<int>(x), p.width - 2), y0 = std::min(static_cast<int>(y), p.height - 2);
   const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
-  const std::uint8_t* r0 = p.data + y0 * p.stride + x0;
-  const std::uint8_t* r1 = r0 + p.stride;
-  const float top = std::fma(fx, static_cast<float>(r0[1]) - static_cast<float>(r0[0]), static_cast<float>(r0[0]));
-  const float bottom = std::fma(fx, static_cast<float>(r1[1]) - static_cast<float>(r1[0]), static_cast<float>(r1[0]));
+  const auto* r0 = p.data + y0 * p.stride + x0;
+  const auto* r1 = r0 + p.stride;
+  const float v00 = static_cast<float>(r0[0]), v01 = static_cast<float>(r0[1]);
+  const float v10 = static_cast<float>(r1[0]), v11 = static_cast<float>(r1[1]);
+  const float top = std::fma(fx, v01 - v00, v00);
+  const float bottom = std::fma(fx, v11 - v10, v10);
   *out = std::fma(fy, bottom - top, top);
   return true;
 }

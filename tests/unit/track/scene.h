@@ -62,36 +62,39 @@ struct ArmScene {
 
   // Which link shows at pixel (x, y) under p: the forearm over the upper arm over the background.
   int owner(const ChainParams& p, double x, double y, double* rx = nullptr, double* ry = nullptr) const {
+    Affine2 inv[3];
+    inverses(p, inv);
+    Vec2 r;
+    const int l = owner_of(inv, x, y, &r);
+    if (rx) *rx = r.x;
+    if (ry) *ry = r.y;
+    return l;
+  }
+
+  // The chain's world-to-link transforms under p.
+  void inverses(const ChainParams& p, Affine2* inv) const {
     Affine2 w[kMaxLinks];
     chain_transforms(chain, p, w);
-    for (int l : {2, 1, 0}) {
-      const Vec2 r = w[l].inverse()->apply({x, y});
-      if (inside(l, r.x, r.y)) {
-        if (rx) *rx = r.x;
-        if (ry) *ry = r.y;
-        return l;
-      }
+    for (int l = 0; l < 3; ++l) inv[l] = *w[l].inverse();
+  }
+  // owner() given those transforms; r: the pixel in the owner's reference coordinates.
+  static int owner_of(const Affine2* inv, double x, double y, Vec2* r) {
+    for (int l : {2, 1}) {
+      *r = inv[l].apply({x, y});
+      if (inside(l, r->x, r->y)) return l;
     }
+    *r = inv[0].apply({x, y});
     return 0;
   }
 
   std::vector<std::uint8_t> render(const ChainParams& p) const {
-    // owner()'s test per pixel, with the chain's inverse transforms computed once.
-    Affine2 w[kMaxLinks], inv[3];
-    chain_transforms(chain, p, w);
-    for (int l = 0; l < 3; ++l) inv[l] = *w[l].inverse();
+    Affine2 inv[3];
+    inverses(p, inv);  // once per frame, not per pixel
     std::vector<std::uint8_t> img(kW * kH);
     for (int y = 0; y < kH; ++y)
       for (int x = 0; x < kW; ++x) {
-        int l = 0;
-        Vec2 r{double(x), double(y)};
-        for (int k : {2, 1, 0}) {
-          const Vec2 q = inv[k].apply({double(x), double(y)});
-          if (inside(k, q.x, q.y)) {
-            l = k, r = q;
-            break;
-          }
-        }
+        Vec2 r;
+        const int l = owner_of(inv, x, y, &r);
         img[y * kW + x] = static_cast<std::uint8_t>(std::lround(std::clamp(texture(l, r.x, r.y), 0.0f, 255.0f)));
       }
     return img;
