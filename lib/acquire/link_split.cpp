@@ -108,17 +108,22 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
   struct Candidate {
     cv::Mat mask;
     bool fixed_support;
+    bool failing;  // a failing region (which may be retried as its one-colour pieces)
+    bool retry;    // such a piece: held to retry_max_cost_ratio
   };
   std::vector<Candidate> candidates;
   if (!o.hinges_only)
     for (cv::Mat& m : failing_regions(w, ref, link, frames, min_area, o.min_fail_fraction, tau, cap))
-      candidates.push_back({m, false});
+      candidates.push_back({m, false, true, false});
   if (o.colour_candidates && limb_sized && !o.hinges_only)
-    for (cv::Mat& m : colour_parts(w.rgb[ref], link.mask, min_area, o.colour)) candidates.push_back({m, true});
+    for (cv::Mat& m : colour_parts(w.rgb[ref], link.mask, min_area, o.colour))
+      candidates.push_back({m, true, false, false});
   if (hinges)
-    for (cv::Mat& m : hinge_parts(link.mask, min_area, o.hinge)) candidates.push_back({m, false});
+    for (cv::Mat& m : hinge_parts(link.mask, min_area, o.hinge)) candidates.push_back({m, false, false, false});
 
-  for (const Candidate& candidate : candidates) {
+  // (By index: a lost failing region appends its pieces.)
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const Candidate candidate = candidates[c];
     // Alternate between the part's motion over the window (estimated like any link's)
     // and its support (the link's pixels near it that this motion explains better than
     // the link's): the failing pixels mix the part with what swept over the link, and
@@ -188,6 +193,19 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     if (lost) {
       tracef(o.trace, "split: link %zu part at (%.0f, %.0f): lost its own motion (%s)", i, centre.x, centre.y,
              why_lost.c_str());
+      if (o.colour_retry && candidate.failing) {
+        // The limb may lie beside the region rather than in it (a low-contrast cloth fails
+        // less than the busy background it sweeps over): its surroundings are searched too.
+        cv::Mat around;
+        cv::dilate(candidate.mask, around,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * o.retry_reach_px + 1, 2 * o.retry_reach_px + 1}));
+        around &= link.mask;
+        std::vector<cv::Mat> pieces = colour_parts(w.rgb[ref], around, min_area / 2, o.colour);
+        if (!pieces.empty())
+          tracef(o.trace, "split: link %zu part at (%.0f, %.0f): retried as %zu one-colour pieces", i, centre.x,
+                 centre.y, pieces.size());
+        for (cv::Mat& m : pieces) candidates.push_back({m, false, false, true});
+      }
       continue;
     }
 
@@ -199,7 +217,8 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     // The floor is the best-explained link's, and plain pixels leave less than textured
     // ones; so at most max_noise_share of the part's own cost is taken for noise.
     const double floor = std::min(noise_floor * cv::mean(b.count, part)[0], o.max_noise_share * cost_part);
-    if (!(cost_part < cost_link && cost_part - floor <= o.max_cost_ratio * (cost_link - floor))) {
+    const double max_ratio = candidate.retry ? o.retry_max_cost_ratio : o.max_cost_ratio;
+    if (!(cost_part < cost_link && cost_part - floor <= max_ratio * (cost_link - floor))) {
       tracef(o.trace,
              "split: link %zu part at (%.0f, %.0f) area %d: own motion costs %.1f, the link's %.1f (noise %.1f): no "
              "better",

@@ -40,6 +40,15 @@ struct SplitOptions {
   bool colour_candidates = true;       // also try the link's one-colour regions (colour_parts.h)
   double colour_max_link_share = 0.1;  // ... on links of at most this share of the image (not the background)
   ColourPartOptions colour;
+  // A failing region whose own motion is lost (it mixes a limb with what swept over the
+  // link, and the motion estimated on the mixture explains neither) is tried again as
+  // its one-colour pieces, on any link: the limb's cloth is usually one of them.
+  bool colour_retry = true;
+  int retry_reach_px = 15;  // ... with the link's pixels this close to it
+  // A piece picked by colour (on the background, among many) must cut its cost to this
+  // fraction, not max_cost_ratio: a mixed piece at the torso's edge passed at 0.59 where
+  // the lost upper arm it is for passed at 0.12 (sway and upper-body seed 4).
+  double retry_max_cost_ratio = 0.3;
   bool hinge_candidates = true;  // ... and, on those links, the far ends of a long support (hinge_parts.h)
   HingePartOptions hinge;
   bool hinges_only = false;  // offer only the hinge candidates (the pass after the supports are refined)
