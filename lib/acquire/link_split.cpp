@@ -248,8 +248,11 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
              cv::countNonZero(new_part), cv::countNonZero(rest));
       continue;
     }
-    tracef(o.trace, "split: link %zu%s: part at (%.0f, %.0f) area %d, cost %.1f -> %.1f, apart %.1f px", i,
-           pseudo ? " (unassigned)" : "", centre.x, centre.y, cv::countNonZero(new_part), cost_link, cost_part, apart);
+    tracef(o.trace,
+           "split: link %zu%s: part at (%.0f, %.0f) area %d, cost %.1f -> %.1f over %zu of %zu compared frames, apart "
+           "%.1f px",
+           i, pseudo ? " (unassigned)" : "", centre.x, centre.y, cv::countNonZero(new_part), cost_link, cost_part,
+           common.size(), frames.size(), apart);
 
     // Both links with their final supports, their motions re-estimated from the ones
     // above (the pseudo-link of unassigned pixels only gives its pixels up).
