@@ -69,7 +69,8 @@ void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o
     for (int a : order) {
       const Link& la = (*links)[a];
       cv::Mat near;
-      cv::dilate(la.mask, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+      const int reach = 2 * o.merge_reach_px + 1;
+      cv::dilate(la.mask, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {reach, reach}));
       for (int b = 0; b < L && !merged; ++b) {
         const Link& lb = (*links)[b];
         if (b == a || lb.shape.area < la.shape.area || cv::countNonZero(near & lb.mask) == 0) continue;

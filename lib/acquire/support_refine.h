@@ -33,6 +33,10 @@ struct RefineOptions {
   // within this ratio (and slack, gray levels per frame) of its own motion.
   double explained_ratio = 1.1;
   double explained_slack = 1.0;
+  // ... and whose support comes within this many pixels of the link's: pieces of one
+  // forearm a few outlier pixels apart were never compared when they had to touch (3 px),
+  // and gave sway seed 1, perturbed, a spurious elbow.
+  int merge_reach_px = 15;
   TraceFn trace;  // each merge test's figures; may be empty
 };
 

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // Refining supports over the whole window: a patch of background that a link's support
 // took in goes back to the background, pixels left unassigned join the link whose
-// motion explains them, and two pieces of one body are merged into one link.
+// motion explains them, and two pieces of one body are merged into one link, even with
+// a gap between them.
 #include "acquire/support_refine.h"
 
 #include <gtest/gtest.h>
@@ -68,6 +69,30 @@ TEST(SupportRefine, MergesTwoPiecesOfOneBody) {
   refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
   ASSERT_EQ(links.size(), 2u) << "the two halves move as one";
   EXPECT_GT(Iou(links[1].mask, disc), 0.95);
+}
+
+TEST(SupportRefine, MergesTwoPiecesOfOneBodyAcrossAGap) {
+  // The halves 10 px apart, the band between them given to the background (outliers of
+  // a noisy window do that): the merge test still compares them. Reassignment is off
+  // (rounds 0), so that only the merge can join them.
+  const FrameWindow w = Render(Affine2::identity(), true);
+  const cv::Mat disc = TrueDisc();
+  cv::Mat left = disc.clone(), right = disc.clone();
+  const int cx = static_cast<int>(kCentre.x);
+  left(cv::Rect(cx - 5, 0, kW - (cx - 5), kH)).setTo(0);
+  right(cv::Rect(0, 0, cx + 5, kH)).setTo(0);
+  RefineOptions o;
+  o.rounds = 0;
+  std::vector<Link> links = {StillLink(~(left | right), w), DiscLink(left, w), DiscLink(right, w)};
+  refine_link_supports(w, kRef, 400, o, LinkMotionOptions{}, cv::Mat(), &links);
+  ASSERT_EQ(links.size(), 2u) << "the two halves move as one";
+  EXPECT_EQ(cv::countNonZero(links[1].mask), cv::countNonZero(left | right));
+  EXPECT_LT(norm(links[1].motion.motion[29].apply(kCentre) - DiscMotion(29).apply(kCentre)), 0.3);
+  // Compared only when they touch (the reach of 3 px this stage had), they stay apart.
+  o.merge_reach_px = 3;
+  links = {StillLink(~(left | right), w), DiscLink(left, w), DiscLink(right, w)};
+  refine_link_supports(w, kRef, 400, o, LinkMotionOptions{}, cv::Mat(), &links);
+  EXPECT_EQ(links.size(), 3u);
 }
 
 TEST(SupportRefine, KeepsTwoBodiesThatMoveApart) {
