@@ -9,12 +9,14 @@
 # has two cores). Output and sequences go to OUT (default build/acquire-matrix).
 #
 #   tools/acquire_matrix.sh [OUT] [extra acquire options...]
-# MARIONETTE_BIN=path runs another build of the CLI (to compare two builds on one tree).
+# MARIONETTE_BIN=path (from where the script is called) runs another build of the CLI,
+# to compare two builds on one tree.
 set -euo pipefail
+[ -n "${MARIONETTE_BIN:-}" ] && MARIONETTE_BIN=$(realpath "$MARIONETTE_BIN")
 cd "$(dirname "$0")/.."
 OUT=${1:-build/acquire-matrix}
 shift || true
-BIN=${MARIONETTE_BIN:-build/bin/marionette}  # another build may be compared
+BIN=${MARIONETTE_BIN:-build/bin/marionette}
 [ -x "$BIN" ] || { echo "acquire_matrix: build first ($BIN is missing)" >&2; exit 1; }
 mkdir -p "$OUT"
 

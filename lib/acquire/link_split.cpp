@@ -104,7 +104,9 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
   const double cap = 2.0 * tau;
   // The candidates: the failing regions, then (on links the size of a limb, not the
   // background) the regions of one colour, whose support stays as the colour drew it,
-  // and the far ends of a long support, whose support the motions then redraw.
+  // and the far ends of a long support, whose support the motions then redraw. Last,
+  // after all of those, the one-colour pieces around each failing region that was lost
+  // (colour_retry); a link's outcome changes only if one of those is split off.
   struct Candidate {
     cv::Mat mask;
     bool fixed_support;
@@ -200,6 +202,8 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
         cv::dilate(candidate.mask, around,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * o.retry_reach_px + 1, 2 * o.retry_reach_px + 1}));
         around &= link.mask;
+        // Pieces of half the least link, as the failing regions: their support is redrawn
+        // by the rounds (unlike a colour candidate's), and must reach min_area to split off.
         std::vector<cv::Mat> pieces = colour_parts(w.rgb[ref], around, min_area / 2, o.colour);
         if (!pieces.empty())
           tracef(o.trace, "split: link %zu part at (%.0f, %.0f): retried as %zu one-colour pieces", i, centre.x,

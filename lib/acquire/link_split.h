@@ -47,7 +47,8 @@ struct SplitOptions {
   int retry_reach_px = 15;  // ... with the link's pixels this close to it
   // A piece picked by colour (on the background, among many) must cut its cost to this
   // fraction, not max_cost_ratio: a mixed piece at the torso's edge passed at 0.59 where
-  // the lost upper arm it is for passed at 0.12 (sway and upper-body seed 4).
+  // the lost upper arm it is for passed at 0.12 (sway seed 4; upper-body seed 4 with its
+  // registrations perturbed).
   double retry_max_cost_ratio = 0.3;
   bool hinge_candidates = true;  // ... and, on those links, the far ends of a long support (hinge_parts.h)
   HingePartOptions hinge;

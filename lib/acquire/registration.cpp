@@ -146,13 +146,9 @@ RegistrationResult register_affine(const kernels::Support& support, const GradIm
       d = H.ldlt().solve(g);
     }
     if (!d.allFinite()) break;
-    // Backtracking: accept the first step length that lowers the cost. With
-    // min_backtrack_px, a full step that moves no pixel by that much and does not lower
-    // the cost ends the search (shorter steps would move the support by less still).
-    const double full_move = std::hypot(d[4], d[5]) + radius * d.head<4>().cwiseAbs().maxCoeff();
-    const double shortest = full_move < o.min_backtrack_px ? 1.0 : 0.125;
+    // Backtracking: accept the first step length that lowers the cost.
     bool accepted = false;
-    for (double step = 1.0; step >= shortest; step *= 0.5) {
+    for (double step = 1.0; step >= 0.125; step *= 0.5) {
       const Affine2 cand = apply_step(m, d, step);
       const kernels::CostSums t = kernels::huber_cost(support, image, affine_f(cand), huber);
       // Compare mean costs over what stayed inside, guarding against steps that push the support out.
@@ -161,7 +157,8 @@ RegistrationResult register_affine(const kernels::Support& support, const GradIm
         cur = t;
         accepted = true;
         ++res.iterations;
-        if (step * full_move < o.min_step) it = o.iterations;
+        const double moved = step * (std::hypot(d[4], d[5]) + radius * d.head<4>().cwiseAbs().maxCoeff());
+        if (moved < o.min_step) it = o.iterations;
         break;
       }
     }

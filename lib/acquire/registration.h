@@ -84,14 +84,6 @@ struct RegistrationOptions {
   double huber_px = 6.0;   // residual (gray levels) beyond which the loss grows linearly
   double min_step = 1e-4;  // stop when the largest displacement change (px) over the support is below this
   double damping = 1e-6;   // Levenberg term, relative to the Hessian's diagonal
-  // A full step that moves the support by less than this (px) and is not accepted ends
-  // the registration instead of being halved. Off (0): at 0.01 px it skips about 40%
-  // of the line search's cost evaluations on upper-body seed 1 (counted: converged
-  // registrations halving their step three times in vain), but the scene matrix fell
-  // from 25 to 22 of 28 cases (21 before the split stage's colour retry). It is kept
-  // as a perturbation that measures how robust the pipeline's decisions are
-  // (tools/acquire_matrix.sh with MARIONETTE_BIN).
-  double min_backtrack_px = 0.0;
 };
 
 struct RegistrationResult {

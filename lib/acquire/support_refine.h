@@ -34,8 +34,10 @@ struct RefineOptions {
   double explained_ratio = 1.1;
   double explained_slack = 1.0;
   // ... and whose support comes within this many pixels of the link's: pieces of one
-  // forearm a few outlier pixels apart were never compared when they had to touch (3 px),
-  // and gave sway seed 1, perturbed, a spurious elbow.
+  // forearm a few outlier pixels apart were never compared when they had to come within
+  // 3 px, and gave sway seed 1 a spurious elbow once its registrations were perturbed
+  // by ~0.01 px (the issue notes). The merged support may then have a gap (as
+  // merge_rigid_links' may): a later refinement round keeps each link's largest piece.
   int merge_reach_px = 15;
   TraceFn trace;  // each merge test's figures; may be empty
 };

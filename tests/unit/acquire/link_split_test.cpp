@@ -64,7 +64,7 @@ TEST(LinkSplit, AdoptsAPartEmLeftUnassigned) {
 // failing region is mostly background, and the motion estimated on it is lost. Retried
 // as the one-colour pieces around it, the limb's cloth is one of them.
 namespace plain_limb {
-constexpr int kW = 320, kH = 240, kFrames = 30, kRef = 5;  // as moving_disc
+using moving_disc::kFrames, moving_disc::kH, moving_disc::kRef, moving_disc::kW;
 inline const Vec2 kPivot{120, 80};
 
 bool InLimb(const Vec2& p) {  // the limb in its own (reference) frame: a 90 x 26 px bar down and right
@@ -113,7 +113,7 @@ cv::Mat LimbMask() {
   return m;
 }
 
-// How many links the split adds to the still whole-frame link, and the trace.
+// Splits the still whole-frame link; returns how many links were added, and the trace.
 int Split(const FrameWindow& w, bool colour_retry, std::vector<Link>* links, std::string* trace) {
   Link l;
   l.layer = 0;
@@ -134,7 +134,7 @@ TEST(LinkSplit, RetriesALostRegionAsTheOneColourPiecesAroundIt) {
   const FrameWindow w = Render();
   std::vector<Link> links;
   std::string trace;
-  Split(w, true, &links, &trace);
+  EXPECT_GE(Split(w, true, &links, &trace), 1) << trace;
   EXPECT_NE(trace.find("retried as"), std::string::npos) << trace;
   ASSERT_GE(links.size(), 2u) << trace;
   EXPECT_GT(moving_disc::Iou(links[1].mask, LimbMask()), 0.75) << trace;
@@ -145,6 +145,8 @@ TEST(LinkSplit, RetriesALostRegionAsTheOneColourPiecesAroundIt) {
   std::vector<Link> without;
   std::string trace_without;
   Split(w, false, &without, &trace_without);
+  EXPECT_NE(trace_without.find("lost its own motion"), std::string::npos) << trace_without;
+  EXPECT_EQ(trace_without.find("retried as"), std::string::npos) << trace_without;
   for (std::size_t i = 1; i < without.size(); ++i)
     EXPECT_LT(moving_disc::Iou(without[i].mask, LimbMask()), 0.5) << trace_without;
 }

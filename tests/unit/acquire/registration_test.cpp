@@ -60,12 +60,6 @@ TEST(Registration, RecoversAKnownAffineMotionOfATexturedPatch) {
   EXPECT_LT(MaxDisplacementError(r.motion, truth, 40, 40, 160, 120), 1e-3);
   EXPECT_LT(r.rms, 0.5);  // what bilinear sampling of this texture leaves
   EXPECT_DOUBLE_EQ(r.inside, 1.0);
-  // Ending the line search at full steps below min_backtrack_px (a speed option, off by
-  // default) still converges, to within about that much, in no more iterations.
-  o.min_backtrack_px = 0.01;
-  const RegistrationResult cut = register_affine(px, frame, Affine2::identity(), o);
-  EXPECT_LT(MaxDisplacementError(cut.motion, truth, 40, 40, 160, 120), 0.02);
-  EXPECT_LE(cut.iterations, r.iterations);
 }
 
 TEST(Registration, SimilarityModelRecoversASimilarityAndStaysOne) {

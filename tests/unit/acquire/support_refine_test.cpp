@@ -88,7 +88,7 @@ TEST(SupportRefine, MergesTwoPiecesOfOneBodyAcrossAGap) {
   ASSERT_EQ(links.size(), 2u) << "the two halves move as one";
   EXPECT_EQ(cv::countNonZero(links[1].mask), cv::countNonZero(left | right));
   EXPECT_LT(norm(links[1].motion.motion[29].apply(kCentre) - DiscMotion(29).apply(kCentre)), 0.3);
-  // Compared only when they touch (the reach of 3 px this stage had), they stay apart.
+  // At the reach this stage had (3 px), they stay apart.
   o.merge_reach_px = 3;
   links = {StillLink(~(left | right), w), DiscLink(left, w), DiscLink(right, w)};
   refine_link_supports(w, kRef, 400, o, LinkMotionOptions{}, cv::Mat(), &links);
