@@ -107,21 +107,21 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
   // and the far ends of a long support, whose support the motions then redraw. Last,
   // after all of those, the one-colour pieces around each failing region that was lost
   // (colour_retry); a link's outcome changes only if one of those is split off.
+  // Only a colour region keeps its support fixed; only a failing region is retried when
+  // lost; only a retried piece is held to retry_max_cost_ratio.
+  enum class Kind { kFailing, kColour, kHinge, kRetried };
   struct Candidate {
     cv::Mat mask;
-    bool fixed_support;
-    bool failing;  // a failing region (which may be retried as its one-colour pieces)
-    bool retry;    // such a piece: held to retry_max_cost_ratio
+    Kind kind;
   };
   std::vector<Candidate> candidates;
   if (!o.hinges_only)
     for (cv::Mat& m : failing_regions(w, ref, link, frames, min_area, o.min_fail_fraction, tau, cap))
-      candidates.push_back({m, false, true, false});
+      candidates.push_back({m, Kind::kFailing});
   if (o.colour_candidates && limb_sized && !o.hinges_only)
-    for (cv::Mat& m : colour_parts(w.rgb[ref], link.mask, min_area, o.colour))
-      candidates.push_back({m, true, false, false});
+    for (cv::Mat& m : colour_parts(w.rgb[ref], link.mask, min_area, o.colour)) candidates.push_back({m, Kind::kColour});
   if (hinges)
-    for (cv::Mat& m : hinge_parts(link.mask, min_area, o.hinge)) candidates.push_back({m, false, false, false});
+    for (cv::Mat& m : hinge_parts(link.mask, min_area, o.hinge)) candidates.push_back({m, Kind::kHinge});
 
   // (By index: a lost failing region appends its pieces.)
   for (std::size_t c = 0; c < candidates.size(); ++c) {
@@ -170,7 +170,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
           const float na = a.count.at<float>(y, x), nb = b.count.at<float>(y, x);
           if (na > 0 && nb > 0) gain.at<float>(y, x) = a.cost.at<float>(y, x) / na - b.cost.at<float>(y, x) / nb;
         }
-      if (candidate.fixed_support) continue;
+      if (candidate.kind == Kind::kColour) continue;
       cv::Mat support;
       link.mask.convertTo(support, CV_32F, 1.0 / 255.0);
       const cv::Size box(o.smooth_px, o.smooth_px);
@@ -195,20 +195,17 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     if (lost) {
       tracef(o.trace, "split: link %zu part at (%.0f, %.0f): lost its own motion (%s)", i, centre.x, centre.y,
              why_lost.c_str());
-      if (o.colour_retry && candidate.failing) {
+      if (o.colour_retry && candidate.kind == Kind::kFailing) {
         // The limb may lie beside the region rather than in it (a low-contrast cloth fails
         // less than the busy background it sweeps over): its surroundings are searched too.
-        cv::Mat around;
-        cv::dilate(candidate.mask, around,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * o.retry_reach_px + 1, 2 * o.retry_reach_px + 1}));
-        around &= link.mask;
+        const cv::Mat around = within_px(candidate.mask, o.retry_reach_px) & link.mask;
         // Pieces of half the least link, as the failing regions: their support is redrawn
         // by the rounds (unlike a colour candidate's), and must reach min_area to split off.
         std::vector<cv::Mat> pieces = colour_parts(w.rgb[ref], around, min_area / 2, o.colour);
         if (!pieces.empty())
           tracef(o.trace, "split: link %zu part at (%.0f, %.0f): retried as %zu one-colour pieces", i, centre.x,
                  centre.y, pieces.size());
-        for (cv::Mat& m : pieces) candidates.push_back({m, false, false, true});
+        for (cv::Mat& m : pieces) candidates.push_back({m, Kind::kRetried});
       }
       continue;
     }
@@ -221,7 +218,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
     // The floor is the best-explained link's, and plain pixels leave less than textured
     // ones; so at most max_noise_share of the part's own cost is taken for noise.
     const double floor = std::min(noise_floor * cv::mean(b.count, part)[0], o.max_noise_share * cost_part);
-    const double max_ratio = candidate.retry ? o.retry_max_cost_ratio : o.max_cost_ratio;
+    const double max_ratio = candidate.kind == Kind::kRetried ? o.retry_max_cost_ratio : o.max_cost_ratio;
     if (!(cost_part < cost_link && cost_part - floor <= max_ratio * (cost_link - floor))) {
       tracef(o.trace,
              "split: link %zu part at (%.0f, %.0f) area %d: own motion costs %.1f, the link's %.1f (noise %.1f): no "

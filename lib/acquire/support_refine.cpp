@@ -68,9 +68,7 @@ void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o
               [&](int a, int b) { return (*links)[a].shape.area < (*links)[b].shape.area; });
     for (int a : order) {
       const Link& la = (*links)[a];
-      cv::Mat near;
-      const int reach = 2 * o.merge_reach_px + 1;
-      cv::dilate(la.mask, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {reach, reach}));
+      const cv::Mat near = within_px(la.mask, o.merge_reach_px);
       for (int b = 0; b < L && !merged; ++b) {
         const Link& lb = (*links)[b];
         if (b == a || lb.shape.area < la.shape.area || cv::countNonZero(near & lb.mask) == 0) continue;

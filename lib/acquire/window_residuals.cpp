@@ -35,6 +35,12 @@ cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
   return cv::Rect(r.x - dx, r.y - dy, r.width + 2 * dx, r.height + 2 * dy) & cv::Rect(cv::Point(0, 0), bounds);
 }
 
+cv::Mat within_px(const cv::Mat& mask, int px) {
+  cv::Mat out;
+  cv::dilate(mask, out, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * px + 1, 2 * px + 1}));
+  return out;
+}
+
 cv::Mat largest_component(const cv::Mat& mask, const cv::Mat* prefer) {
   cv::Mat cc, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, cc, stats, centroids, 4, CV_32S);

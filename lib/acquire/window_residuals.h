@@ -24,6 +24,9 @@ ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, c
 /// neighbourhood in which a link's pixels are compared with its neighbours'.
 cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds);
 
+/// The pixels within `px` of `mask` (a dilation by a disc of that radius), `mask` included.
+cv::Mat within_px(const cv::Mat& mask, int px);
+
 /// The largest 4-connected component of a mask, or with `prefer` the one overlapping it
 /// most (an empty mask when there is none).
 cv::Mat largest_component(const cv::Mat& mask, const cv::Mat* prefer = nullptr);
