@@ -185,7 +185,7 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
   std::vector<Level> lv(levels);
   {
     const auto ref_g = grad_pyramid(w.gray[ref], levels);
-    const auto ref_c = color_pyramid(w.rgb[ref], levels);
+    const auto ref_c = float_pyramid(w.rgb[ref], levels);
     std::vector<std::vector<GradImage>> fr;
     for (int f : frames) fr.push_back(grad_pyramid(w.gray[f], levels));
     for (int l = 0; l < levels; ++l) {

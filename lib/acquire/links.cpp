@@ -81,10 +81,10 @@ int merge_rigid_links(const cv::Mat& ref_rgb, double tol_px, std::vector<Link>* 
 namespace {
 
 // The support's pixels at one pyramid level, evenly thinned to at most max_pixels.
-std::vector<WeightedPixel> level_support(const cv::Mat& mask, const GradImage& ref, int level, int max_pixels) {
+std::vector<WeightedPixel> level_support(const cv::Mat& mask, const cv::Mat& ref, int level, int max_pixels) {
   // At a coarser level a pixel is inside when most of its footprint is (> 200 of 255).
   cv::Mat m = mask;
-  if (level > 0) cv::resize(mask, m, ref.image.size(), 0, 0, cv::INTER_AREA);
+  if (level > 0) cv::resize(mask, m, ref.size(), 0, 0, cv::INTER_AREA);
   const int count = cv::countNonZero(m > 200);
   const int step = std::max(1, static_cast<int>(std::ceil(static_cast<double>(count) / std::max(1, max_pixels))));
   std::vector<WeightedPixel> px;
@@ -92,7 +92,7 @@ std::vector<WeightedPixel> level_support(const cv::Mat& mask, const GradImage& r
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x)
       if (m.at<std::uint8_t>(y, x) > 200 && (i++ % step) == 0)
-        px.push_back({static_cast<float>(x), static_cast<float>(y), ref.image.at<float>(y, x), 1.0f});
+        px.push_back({static_cast<float>(x), static_cast<float>(y), ref.at<float>(y, x), 1.0f});
   return px;
 }
 
@@ -135,7 +135,8 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
   const int T = w.size();
   const int levels = std::max(1, o.levels);
   const int L = static_cast<int>(links->size());
-  const std::vector<GradImage> ref_pyr = grad_pyramid(w.gray[ref], levels);
+  // The supports read the reference's intensities only: no gradients.
+  const std::vector<cv::Mat> ref_pyr = float_pyramid(w.gray[ref], levels);
 
   struct Walk {
     std::vector<std::vector<WeightedPixel>> support;  // per level

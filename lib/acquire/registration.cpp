@@ -19,12 +19,12 @@ GradImage make_grad_image(const cv::Mat& image32f) {
   return g;
 }
 
-std::vector<GradImage> grad_pyramid(const cv::Mat& gray8u, int levels) {
-  std::vector<GradImage> out;
+std::vector<cv::Mat> float_pyramid(const cv::Mat& image8u, int levels) {
+  std::vector<cv::Mat> out;
   cv::Mat cur;
-  gray8u.convertTo(cur, CV_32F);
+  image8u.convertTo(cur, CV_32F);  // (the depth: the channels stay)
   for (int l = 0; l < levels; ++l) {
-    out.push_back(make_grad_image(cur));
+    out.push_back(cur);
     if (l + 1 < levels) {
       cv::Mat next;
       cv::pyrDown(cur, next);
@@ -34,18 +34,9 @@ std::vector<GradImage> grad_pyramid(const cv::Mat& gray8u, int levels) {
   return out;
 }
 
-std::vector<cv::Mat> color_pyramid(const cv::Mat& rgb8u, int levels) {
-  std::vector<cv::Mat> out;
-  cv::Mat cur;
-  rgb8u.convertTo(cur, CV_32FC3);
-  for (int l = 0; l < levels; ++l) {
-    out.push_back(cur);
-    if (l + 1 < levels) {
-      cv::Mat next;
-      cv::pyrDown(cur, next);
-      cur = next;
-    }
-  }
+std::vector<GradImage> grad_pyramid(const cv::Mat& gray8u, int levels) {
+  std::vector<GradImage> out;
+  for (const cv::Mat& level : float_pyramid(gray8u, levels)) out.push_back(make_grad_image(level));
   return out;
 }
 

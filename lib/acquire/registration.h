@@ -27,10 +27,11 @@ struct GradImage {
 /// Gradients of a float image (Sobel 3x3, scaled to a per-pixel derivative).
 GradImage make_grad_image(const cv::Mat& image32f);
 
-/// `levels` images, level 0 = the input (8-bit gray), each next one pyrDown'ed.
+/// `levels` float images (CV_8UC1 -> CV_32F, CV_8UC3 -> CV_32FC3), level 0 = the input,
+/// each next one pyrDown'ed.
+std::vector<cv::Mat> float_pyramid(const cv::Mat& image8u, int levels);
+/// The same of an 8-bit gray image, with gradients.
 std::vector<GradImage> grad_pyramid(const cv::Mat& gray8u, int levels);
-/// The same for RGB (CV_8UC3 -> CV_32FC3), without gradients.
-std::vector<cv::Mat> color_pyramid(const cv::Mat& rgb8u, int levels);
 
 /// The views the kernels read: a CV_32F image as a plane, an affine in float.
 kernels::PlaneF plane_of(const cv::Mat& image32f);
