@@ -4,7 +4,8 @@
 # same-sleeve and noisy upper-body variants) on seeds 1-4, 60 frames each, acquired
 # with the defaults and scored with `marionette eval`. Prints one line per case:
 #   CASE  SEED  SECONDS  eval's summary (joints found, spurious, mean Delta at the
-#   reference) | eval's per-joint Delta(t=ref) row, or the reason acquisition gave up.
+#   reference) | eval's per-joint Delta(t=ref) row | each true link's support coverage
+#   (eval --supports, gt.json's link order), or the reason acquisition gave up.
 # Two cases run at a time (this machine
 # has two cores). Output and sequences go to OUT (default build/acquire-matrix).
 #
@@ -31,9 +32,11 @@ run_case() {  # NAME SEED SCENE [synth options...]
   start=$(date +%s.%N)
   if "$BIN" acquire "$dir/seq" --out "$dir/model.json" --quiet $ACQUIRE_OPTIONS >"$dir/acquire.txt" 2>&1; then
     end=$(date +%s.%N)
-    "$BIN" eval --gt "$dir/seq/gt.json" --model "$dir/model.json" >"$dir/eval.txt" 2>&1
-    printf '%-18s seed %s %5.1fs  %s | %s\n' "$name" "$seed" "$(awk "BEGIN{print $end - $start}")" \
-      "$(tail -n 1 "$dir/eval.txt")" "$(grep '^Delta(t=' "$dir/eval.txt" | tr -s ' ')"
+    "$BIN" eval --gt "$dir/seq/gt.json" --model "$dir/model.json" --supports "$dir/seq/model_gt.json" \
+      >"$dir/eval.txt" 2>&1
+    printf '%-18s seed %s %5.1fs  %s | %s | coverage %s\n' "$name" "$seed" "$(awk "BEGIN{print $end - $start}")" \
+      "$(grep '^joints found' "$dir/eval.txt")" "$(grep '^Delta(t=' "$dir/eval.txt" | tr -s ' ')" \
+      "$(awk '/^support /{on=1; next} on{printf "%s%.2f", sep, $4; sep=" "}' "$dir/eval.txt")"
   else
     end=$(date +%s.%N)
     printf '%-18s seed %s %5.1fs  fails: %s\n' "$name" "$seed" "$(awk "BEGIN{print $end - $start}")" \

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The CLI end to end: synth writes a sequence, eval scores models against its ground
-// truth (0.00 px for the ground-truth model, 5.00 px for a (3,4) shift), and broken
+// truth (0.00 px for the ground-truth model, 5.00 px for a (3,4) shift; its supports
+// against the ground-truth model's), and broken
 // inputs give one clear line on stderr and a non-zero exit, never a crash.
 #include <gtest/gtest.h>
 
@@ -125,6 +126,54 @@ TEST_F(CliOnSequence, PosesFromGroundTruthScoreZeroOverEveryFrame) {
   EXPECT_NEAR(j["track_mean_px"].get<double>(), 0.0, 1e-9);
   for (const auto& [name, s] : j["joints"].items()) EXPECT_EQ(s["frames"], 20) << name;
   (void)model;
+}
+
+// --supports: the ground-truth model covers itself exactly, link for link; a model
+// whose one link is the torso's box leaves every limb to it or to no link; a
+// ground-truth model without its textures is refused by name.
+TEST_F(CliOnSequence, SupportsOfTheGroundTruthModelCoverThemselves) {
+  const RunResult r = run_marionette(
+      {"eval", "--gt", Seq("gt.json"), "--model", Seq("model_gt.json"), "--supports", Seq("model_gt.json"), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  const json gt = json::parse(read_file(Seq("gt.json")));
+  ASSERT_EQ(j["supports"].size(), gt["links"].size());
+  for (std::size_t i = 0; i < j["supports"].size(); ++i) {
+    const json& s = j["supports"][i];
+    EXPECT_EQ(s["name"], gt["links"][i]);
+    EXPECT_EQ(s["link"], static_cast<int>(i));
+    EXPECT_GT(s["area"].get<int>(), 100);
+    EXPECT_DOUBLE_EQ(s["coverage"].get<double>(), 1.0) << s;
+    EXPECT_DOUBLE_EQ(s["purity"].get<double>(), 1.0) << s;
+    EXPECT_DOUBLE_EQ(s["unassigned"].get<double>(), 0.0) << s;
+  }
+  const RunResult table = run_marionette(
+      {"eval", "--gt", Seq("gt.json"), "--model", Seq("model_gt.json"), "--supports", Seq("model_gt.json")});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("coverage"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("l_upper"), std::string::npos) << table.out;
+
+  // One link, the torso's support alone: the torso is covered, the limbs are not.
+  json one = json::parse(read_file(Seq("model_gt.json")));
+  one["links"] = json::array({one["links"][0]});
+  one["joints"] = json::array();
+  write_file(Seq("torso_only.json"), one.dump());
+  const RunResult t = run_marionette({"eval", "--gt", Seq("gt.json"), "--model", Seq("torso_only.json"), "--supports",
+                                      Seq("model_gt.json"), "--json"});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const json tj = json::parse(t.out);
+  EXPECT_DOUBLE_EQ(tj["supports"][0]["coverage"].get<double>(), 1.0);
+  for (std::size_t i = 1; i < tj["supports"].size(); ++i) {
+    const json& s = tj["supports"][i];
+    EXPECT_NEAR(s["coverage"].get<double>() + s["elsewhere"].get<double>() + s["unassigned"].get<double>(), 1.0, 1e-12);
+    EXPECT_GT(s["unassigned"].get<double>(), 0.5) << s;  // a limb lies mostly off the torso
+  }
+
+  // Without its textures the ground-truth model cannot say where its links are.
+  write_file(*dir_ / "no_textures.json", read_file(Seq("model_gt.json")));
+  ExpectCleanRefusal(run_marionette({"eval", "--gt", Seq("gt.json"), "--model", Seq("model_gt.json"), "--supports",
+                                     *dir_ / "no_textures.json"}),
+                     "model_gt_link0.png");
 }
 
 TEST_F(CliOnSequence, BrokenGroundTruthAndModelFilesAreRefusedByName) {

@@ -7,7 +7,8 @@ mn_add_test(kernels_test unit SOURCES kernels/warp_kernels_test.cpp kernels/temp
 mn_add_test(model_test unit SOURCES model/model_io_test.cpp model/model_bundle_test.cpp LIBS marionette_model PkgConfig::PNG)
 if(MARIONETTE_BUILD_TOOLS)
   mn_add_test(synth_test unit SOURCES synth/synth_test.cpp LIBS marionette_toolkit)
-  mn_add_test(eval_test unit SOURCES eval/assignment_test.cpp eval/eval_test.cpp eval/pose_log_test.cpp LIBS marionette_toolkit)
+  mn_add_test(eval_test unit SOURCES eval/assignment_test.cpp eval/eval_test.cpp eval/pose_log_test.cpp
+    eval/supports_test.cpp LIBS marionette_toolkit)
 endif()
 if(MARIONETTE_OPENCV_IO)  # features_test reads a picture
   mn_add_test(acquire_test unit

@@ -44,7 +44,9 @@ const Command kCommands[] = {
      "[--crop X,Y,W,H] [--size WxH] [--quiet]",
      mn::tools::run_replay},
     {"bench", "bench [--json]   speed and memory measured in this run, one core", mn::tools::run_bench},
-    {"eval", "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX]", mn::tools::run_eval},
+    {"eval",
+     "eval --gt GT.json --model MODEL.json [--poses POSES.jsonl] [--json] [--gate PX] [--supports TRUTH_MODEL.json]",
+     mn::tools::run_eval},
     {"overlay",
      "overlay INPUT --poses POSES.jsonl --out OUT [--model MODEL.json] [--fps F] [--crop X,Y,W,H] [--size WxH] "
      "[--quiet]   "
