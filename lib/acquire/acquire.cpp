@@ -401,6 +401,9 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
       }
   }
   const KinematicTree tree = build_tree(static_cast<int>(r.links.size()), r.candidates, o.tree, 0);
+  // The joints are settled; what the tracker will match is each link's whole support.
+  const long adopted = adopt_orphan_pixels(w, ref, refine, &r.links);
+  tracef(o.trace, "%ld pixels no link held were adopted", adopted);
 
   Model& m = r.model;
   m.width = w.width();

@@ -163,4 +163,46 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
   return changed_total;
 }
 
+long adopt_orphan_pixels(const FrameWindow& w, int ref, const RefineOptions& o, std::vector<Link>* links) {
+  if (o.rounds <= 0 || links->empty()) return 0;
+  const int L = static_cast<int>(links->size());
+  cv::Mat held = cv::Mat::zeros(w.gray[ref].size(), CV_8U);
+  for (const Link& l : *links) held |= l.mask;
+  const cv::Mat orphans = ~held;
+  if (cv::countNonZero(orphans) == 0) return 0;
+  // The orphans are compared with their surroundings, as far as the averaging box
+  // reaches (the links' own pixels count there too); only the orphans change hands.
+  const cv::Mat compared = within_px(orphans, o.smooth_px / 2 + 1);
+  std::vector<LinkCost> costs(L);
+  for (int i = 0; i < L; ++i) costs[i] = link_cost(w, ref, (*links)[i], compared, o);
+  std::vector<cv::Mat> adopted(L);
+  for (cv::Mat& m : adopted) m = cv::Mat::zeros(held.size(), CV_8U);
+  for (int y = 0; y < held.rows; ++y)
+    for (int x = 0; x < held.cols; ++x) {
+      if (!orphans.at<std::uint8_t>(y, x)) continue;
+      int best = -1;
+      float best_cost = std::numeric_limits<float>::infinity();
+      for (int i = 0; i < L; ++i) {
+        const float c = cost_at(costs[i], x, y);
+        if (c < best_cost) best = i, best_cost = c;
+      }
+      if (best >= 0 && best_cost < o.adopt_below) adopted[best].at<std::uint8_t>(y, x) = 255;
+    }
+  long total = 0;
+  for (int i = 0; i < L; ++i) {
+    Link& l = (*links)[i];
+    if (cv::countNonZero(adopted[i]) == 0) continue;
+    // Adopted pixels count only where they join the link: its largest piece, the one
+    // that holds its old support.
+    const cv::Mat grown_mask = largest_component(l.mask | adopted[i], &l.mask);
+    const long gained = cv::countNonZero(grown_mask) - cv::countNonZero(l.mask);
+    if (gained <= 0) continue;
+    tracef(o.trace, "refine: link %d (%.0f px) adopts %ld pixels no link held", i, l.shape.area, gained);
+    l.mask = grown_mask;
+    describe_link(w.rgb[ref], &l);
+    total += gained;
+  }
+  return total;
+}
+
 }  // namespace mn::acquire
