@@ -55,17 +55,7 @@ int run_eval(int argc, char** argv) {
   std::string text;
   if (args.flag("json")) {
     nlohmann::ordered_json j = nlohmann::ordered_json::parse(report_to_json(report));
-    if (truth_path) {
-      j["supports"] = nlohmann::ordered_json::array();
-      for (const SupportScore& s : supports)
-        j["supports"].push_back({{"name", s.name},
-                                 {"area", s.area},
-                                 {"link", s.model_link},
-                                 {"coverage", s.coverage},
-                                 {"purity", s.purity},
-                                 {"elsewhere", s.elsewhere},
-                                 {"unassigned", s.unassigned}});
-    }
+    if (truth_path) j["supports"] = nlohmann::ordered_json::parse(supports_to_json(supports));
     text = j.dump() + "\n";
   } else {
     text = report_to_table(report) + (truth_path ? supports_to_table(supports) : "");

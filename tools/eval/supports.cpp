@@ -3,6 +3,7 @@
 #include "eval/supports.h"
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -86,6 +87,19 @@ std::string supports_to_table(const std::vector<SupportScore>& scores) {
     out << buf;
   }
   return out.str();
+}
+
+std::string supports_to_json(const std::vector<SupportScore>& scores) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const SupportScore& s : scores)
+    a.push_back({{"name", s.name},
+                 {"area", s.area},
+                 {"link", s.model_link},
+                 {"coverage", s.coverage},
+                 {"purity", s.purity},
+                 {"elsewhere", s.elsewhere},
+                 {"unassigned", s.unassigned}});
+  return a.dump();
 }
 
 }  // namespace mn::tools

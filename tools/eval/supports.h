@@ -36,5 +36,7 @@ std::vector<SupportScore> score_supports(const ModelBundle& truth, const ModelBu
 
 /// The scores as a table, one row per true link, for after Table 1.
 std::string supports_to_table(const std::vector<SupportScore>& scores);
+/// The scores as a JSON array, one object per true link (`eval --json`'s "supports").
+std::string supports_to_json(const std::vector<SupportScore>& scores);
 
 }  // namespace mn::tools
