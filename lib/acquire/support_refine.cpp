@@ -191,6 +191,7 @@ long adopt_orphan_pixels(const FrameWindow& w, int ref, const RefineOptions& o, 
   long total = 0;
   for (int i = 0; i < L; ++i) {
     Link& l = (*links)[i];
+    if (cv::countNonZero(l.mask) > o.adopt_max_link_share * l.mask.total()) continue;
     if (cv::countNonZero(adopted[i]) == 0) continue;
     // Adopted pixels count only where they join the link: its largest piece, the one
     // that holds its old support.

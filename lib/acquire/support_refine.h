@@ -39,6 +39,12 @@ struct RefineOptions {
   // by ~0.01 px (the issue notes). The merged support may then have a gap (as
   // merge_rigid_links' may): a later refinement round keeps each link's largest piece.
   int merge_reach_px = 15;
+  // After the joints, the pixels no link holds are adopted only by links of at most this
+  // share of the picture (the moving parts, not the background): the background's
+  // orphans lie beside the limbs, where they sweep, and with them in its template the
+  // tracker took 5 frames longer to find the arms after a blank (upper-body, frames
+  // 150-159 blanked: elbows 0.95 / 1.25 px after it without them, 4.02 / 3.55 with).
+  double adopt_max_link_share = 0.1;
   TraceFn trace;  // each merge test's figures; may be empty
 };
 
@@ -51,8 +57,9 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
 
 /// The last word on the supports, once the joints are estimated: each pixel that no link
 /// holds goes to the link whose motion explains it best over the window (judged as the
-/// refinement judges), when that link explains it within adopt_below, and each link
-/// keeps its largest piece; the motions are left as they are. EM's fragments too small
+/// refinement judges), when that link explains it within adopt_below and is no larger
+/// than adopt_max_link_share of the picture, and each link keeps its largest piece; the
+/// motions are left as they are. EM's fragments too small
 /// for a link of their own (a forearm's fast tip, say) and the edge bands that the
 /// forward and backward passes disagreed on are then part of the link they belong to,
 /// and the texture the tracker matches is the whole of it. Nothing when o.rounds is 0

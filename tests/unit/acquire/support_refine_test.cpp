@@ -2,8 +2,8 @@
 // Refining supports over the whole window: a patch of background that a link's support
 // took in goes back to the background, pixels left unassigned join the link whose
 // motion explains them, and two pieces of one body are merged into one link, even with
-// a gap between them; after the joints, pixels no link holds are adopted, the motions
-// kept.
+// a gap between them; after the joints, pixels no link holds are adopted by the moving
+// links, the motions kept.
 #include "acquire/support_refine.h"
 
 #include <gtest/gtest.h>
@@ -61,8 +61,9 @@ TEST(SupportRefine, UnassignedPixelsJoinTheLinkThatExplainsThem) {
 }
 
 // After the joints: pixels no link holds (an EM fragment, not even an outlier) join the
-// link whose motion explains them, and no motion is touched.
-TEST(SupportRefine, OrphanPixelsAreAdoptedAndTheMotionsKept) {
+// moving link whose motion explains them; the background adopts nothing, and no motion
+// is touched.
+TEST(SupportRefine, OrphanPixelsAreAdoptedByMovingLinksAndTheMotionsKept) {
   const FrameWindow w = Render(Affine2::identity(), true);
   const cv::Mat disc = TrueDisc();
   // The disc's right third and a strip of background beside it are in no link.
@@ -72,16 +73,14 @@ TEST(SupportRefine, OrphanPixelsAreAdoptedAndTheMotionsKept) {
   const std::vector<Link> before = links;
   const long adopted = adopt_orphan_pixels(w, kRef, RefineOptions{}, &links);
   ASSERT_EQ(links.size(), 2u);
-  // Each side of the disc's edge goes to its own link: the disc gets its third back,
-  // the background its strip; neither takes the other's.
-  // (Measured: 1309 of the disc's 1604 orphans and 9233 of the background's 10396; the
-  // rest lie where the disc's edge sweeps and neither motion explains them.)
-  const int disc_orphans = cv::countNonZero(orphan & disc), background_orphans = cv::countNonZero(orphan & ~disc);
+  // The disc gets its third back (measured: 1309 of its 1604 orphans; the rest lie where
+  // its edge sweeps, which its motion does not explain either) and none of the strip.
+  const int disc_orphans = cv::countNonZero(orphan & disc);
   EXPECT_GT(cv::countNonZero(links[1].mask & orphan & disc), disc_orphans * 3 / 4);
-  EXPECT_GT(cv::countNonZero(links[0].mask & orphan & ~disc), background_orphans * 85 / 100);
   EXPECT_LE(cv::countNonZero(links[1].mask & ~disc), disc_orphans / 100);
-  EXPECT_LE(cv::countNonZero(links[0].mask & disc), disc_orphans / 100);
-  EXPECT_EQ(adopted, cv::countNonZero(links[0].mask & orphan) + cv::countNonZero(links[1].mask & orphan));
+  EXPECT_EQ(cv::countNonZero(links[0].mask != before[0].mask), 0);  // the background (over 10%) adopts nothing
+  EXPECT_EQ(adopted, cv::countNonZero(links[1].mask & orphan));
+  EXPECT_EQ(links[1].shape.area, cv::countNonZero(links[1].mask));  // described again
   for (int t = 0; t < kFrames; ++t)
     for (int i = 0; i < 2; ++i) {
       const Affine2& a = links[i].motion.motion[t];
@@ -89,7 +88,6 @@ TEST(SupportRefine, OrphanPixelsAreAdoptedAndTheMotionsKept) {
       EXPECT_TRUE(a.a11 == b.a11 && a.a12 == b.a12 && a.a21 == b.a21 && a.a22 == b.a22 && a.tx == b.tx && a.ty == b.ty)
           << "link " << i << " frame " << t;
     }
-  EXPECT_EQ(links[1].shape.area, cv::countNonZero(links[1].mask));  // described again
   // With the refinement off, nothing is adopted.
   std::vector<Link> off = before;
   RefineOptions no_refine;
