@@ -45,6 +45,16 @@ float cost_at(const LinkCost& c, int x, int y) {
   return c.mean.at<float>(y - c.roi.y, x - c.roi.x);
 }
 
+// The link that explains pixel (x, y) best (the lowest index among equals), -1 when none
+// compared it; its cost in *cost.
+int best_link(const std::vector<LinkCost>& costs, int x, int y, float* cost) {
+  int best = -1;
+  *cost = std::numeric_limits<float>::infinity();
+  for (int i = 0; i < static_cast<int>(costs.size()); ++i)
+    if (const float c = cost_at(costs[i], x, y); c < *cost) best = i, *cost = c;
+  return best;
+}
+
 // Mean truncated residual per compared frame of `mask`'s pixels under `m`.
 double mean_residual(const FrameWindow& w, int ref, const cv::Mat& mask, const MotionTrack& m,
                      const std::vector<int>& frames, double cap) {
@@ -122,12 +132,8 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
       for (int x = 0; x < size.width; ++x) {
         if (!candidates.at<std::uint8_t>(y, x)) continue;
         const int cur = label.at<int>(y, x);
-        int best = -1;
-        float best_cost = std::numeric_limits<float>::infinity();
-        for (int i = 0; i < L; ++i) {
-          const float c = cost_at(costs[i], x, y);
-          if (c < best_cost) best = i, best_cost = c;
-        }
+        float best_cost;
+        const int best = best_link(costs, x, y, &best_cost);
         if (best < 0 || best == cur) continue;
         const bool take = cur >= 0 ? best_cost < cost_at(costs[cur], x, y) - o.margin : best_cost < o.adopt_below;
         if (!take) continue;
@@ -180,12 +186,8 @@ long adopt_orphan_pixels(const FrameWindow& w, int ref, const RefineOptions& o, 
   for (int y = 0; y < held.rows; ++y)
     for (int x = 0; x < held.cols; ++x) {
       if (!orphans.at<std::uint8_t>(y, x)) continue;
-      int best = -1;
-      float best_cost = std::numeric_limits<float>::infinity();
-      for (int i = 0; i < L; ++i) {
-        const float c = cost_at(costs[i], x, y);
-        if (c < best_cost) best = i, best_cost = c;
-      }
+      float best_cost;
+      const int best = best_link(costs, x, y, &best_cost);
       if (best >= 0 && best_cost < o.adopt_below) adopted[best].at<std::uint8_t>(y, x) = 255;
     }
   long total = 0;

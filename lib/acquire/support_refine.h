@@ -59,11 +59,11 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
 /// holds goes to the link whose motion explains it best over the window (judged as the
 /// refinement judges), when that link explains it within adopt_below and is no larger
 /// than adopt_max_link_share of the picture, and each link keeps its largest piece; the
-/// motions are left as they are. EM's fragments too small
-/// for a link of their own (a forearm's fast tip, say) and the edge bands that the
-/// forward and backward passes disagreed on are then part of the link they belong to,
-/// and the texture the tracker matches is the whole of it. Nothing when o.rounds is 0
-/// (refinement off). Returns how many pixels were adopted.
+/// motions are left as they are. EM's fragments too small for a link of their own (a
+/// forearm's fast tip, say) and the edge bands that the forward and backward passes
+/// disagreed on are then part of the link they belong to, and the texture the tracker
+/// matches is the whole of it. Nothing when o.rounds is 0 (refinement off). Returns how
+/// many pixels were adopted.
 long adopt_orphan_pixels(const FrameWindow& w, int ref, const RefineOptions& o, std::vector<Link>* links);
 
 }  // namespace mn::acquire
