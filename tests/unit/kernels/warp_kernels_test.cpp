@@ -121,6 +121,45 @@ TEST_P(WarpKernels, GaussNewtonSumsMatchReference) {
     }
 }
 
+// Runs of a row under a near-translation: the lanes' neighbourhoods lie side by side
+// and the kernels load them instead of gathering (warp_kernels_hwy.cpp: Sample); the
+// runs cross the image's edges, so that some vectors take each path.
+TEST_P(WarpKernels, RowRunsUnderATranslationMatchReference) {
+  const int w = 45, h = 21;
+  const Image image(w, h, 3, 5), gx(w, h, 3, 6), gy(w, h, 3, 7);
+  Points p;
+  for (int y = -2; y < h + 2; ++y)
+    for (int x = -5; x < w + 5; ++x) {
+      p.x.push_back(static_cast<float>(x));
+      p.y.push_back(static_cast<float>(y));
+      p.value.push_back(static_cast<float>((x * 37 + y * 11) % 251));
+      p.weight.push_back(0.25f + static_cast<float>((x + y) & 3) * 0.25f);
+    }
+  for (const AffineF& m : {AffineF{1, 0, 0, 1, 0.37f, -0.61f}, AffineF{1, 0, 0, 1, -3.0f, 2.0f},
+                           AffineF{1.001f, 0.002f, -0.003f, 0.999f, 1.25f, 0.5f}}) {
+    const CostSums a = huber_cost(p.support(0), image.plane, m, 6.0f);
+    const CostSums b = huber_cost_reference(p.support(0), image.plane, m, 6.0f);
+    EXPECT_LT(Rel(a.cost, b.cost), 1e-4);
+    EXPECT_EQ(a.weight, b.weight);
+    EXPECT_LT(Rel(a.sq, b.sq), 1e-4);
+    NormalEquations na, nb;
+    gauss_newton_sums(p.support(0), image.plane, gx.plane, gy.plane, m, 6.0f, &na);
+    gauss_newton_sums_reference(p.support(0), image.plane, gx.plane, gy.plane, m, 6.0f, &nb);
+    double scale = 1.0;
+    for (double v : nb.h) scale = std::max(scale, std::fabs(v));
+    for (int k = 0; k < 21; ++k) EXPECT_LT(std::fabs(na.h[k] - nb.h[k]) / scale, 1e-5) << "h" << k;
+    for (int k = 0; k < 6; ++k) EXPECT_LT(std::fabs(na.g[k] - nb.g[k]) / scale, 1e-5) << "g" << k;
+    const Image ref(w + 8, 1, 0, 3);
+    for (int y : {0, 7, h - 1}) {
+      std::vector<float> out_simd(w + 8, 0.5f), out_ref(w + 8, 0.5f);
+      gaussian_loglik_row(ref.plane.data, y, w + 8, image.plane, m, -2.5f, 0.01f, -5.5f, out_simd.data());
+      gaussian_loglik_row_reference(ref.plane.data, y, w + 8, image.plane, m, -2.5f, 0.01f, -5.5f, out_ref.data());
+      for (int x = 0; x < w + 8; ++x)
+        ASSERT_NEAR(out_simd[x], out_ref[x], 2e-3f * std::max(1.0f, std::fabs(out_ref[x]))) << "y " << y << " x " << x;
+    }
+  }
+}
+
 TEST_P(WarpKernels, MeanFieldRowMatchesReference) {
   for (int labels : {2, 5, 13})
     for (int w : {3, 9, 17, 18, 19, 40, 161}) {
@@ -185,9 +224,11 @@ TEST_P(WarpKernels, ResidualRowU8MatchesReference) {
         const Bytes ref(w + 2, 1, 0, 31 + w);
         std::vector<std::uint8_t> mask(w + 2);
         for (int x = 0; x < w + 2; ++x) mask[x] = (x * 7) % 5 ? 255 : 0;
-        // kMotion (points on and off the frame), and the identity on the last row, whose
-        // 2x2 neighbourhoods end at the frame's last byte.
-        for (const auto& [m, y] : {std::pair{kMotion, 1}, std::pair{AffineF{}, h - 1}})
+        // kMotion (points on and off the frame), the identity on the last row, whose
+        // 2x2 neighbourhoods end at the frame's last byte, and a subpixel shift (both
+        // loaded side by side, not gathered, where a row's run stays inside).
+        for (const auto& [m, y] :
+             {std::pair{kMotion, 1}, std::pair{AffineF{}, h - 1}, std::pair{AffineF{1, 0, 0, 1, 0.4f, 0.3f}, 0}})
           for (int begin : {0, 1}) {
             std::vector<float> simd[3], scalar[3];
             for (int k = 0; k < 3; ++k) simd[k] = scalar[k] = std::vector<float>(w + 2, 0.5f * k);
