@@ -25,8 +25,14 @@ target_link_libraries(marionette_model PUBLIC marionette_core opencv_core
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::PNG)
 mn_target_defaults(marionette_model)
 
-# lib/kernels: the fused warp/residual/Gauss-Newton/mean-field loops, Highway + scalar reference.
-add_library(marionette_kernels STATIC kernels/warp_kernels_reference.cpp kernels/warp_kernels_hwy.cpp kernels/template_cost_reference.cpp kernels/template_cost_hwy.cpp)
+# lib/kernels: the fused warp/residual/Gauss-Newton/mean-field loops and the E-step's
+# shape and colour terms, Highway + scalar reference.
+add_library(marionette_kernels STATIC kernels/warp_kernels_reference.cpp kernels/warp_kernels_hwy.cpp
+  kernels/template_cost_reference.cpp kernels/template_cost_hwy.cpp
+  kernels/layer_terms_reference.cpp kernels/layer_terms_hwy.cpp)
+# The layer terms' two versions agree bit for bit only if neither fuses multiply-adds.
+set_source_files_properties(kernels/layer_terms_reference.cpp kernels/layer_terms_hwy.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(marionette_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(marionette_kernels PUBLIC PkgConfig::HWY)
 mn_target_defaults(marionette_kernels)

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "acquire/registration.h"
+#include "kernels/layer_terms.h"
 #include "kernels/warp_kernels.h"
 
 namespace mn::acquire {
@@ -29,7 +30,7 @@ struct LayerModel {
 struct Level {
   int w = 0, h = 0;
   GradImage ref;
-  cv::Mat ref_rgb;                // CV_32FC3
+  cv::Mat ref_rgb[3];             // the reference's colour channels, CV_32F planes
   std::vector<GradImage> frames;  // one per pass frame
 };
 
@@ -52,23 +53,21 @@ void residual_loglik(const Level& lv, const std::vector<Affine2>& motion, double
 }
 
 void add_shape_color(const Level& lv, const LayerModel& m, double shape_w, double color_w, cv::Mat* ll) {
-  const bool shape = shape_w > 0, color = color_w > 0;
-  for (int y = 0; y < lv.h; ++y) {
-    float* o = ll->ptr<float>(y);
-    const cv::Vec3f* rgb = lv.ref_rgb.ptr<cv::Vec3f>(y);
-    for (int x = 0; x < lv.w; ++x) {
-      double v = 0.0;
-      if (shape && m.shape_ready) {
-        const double dx = x - m.mx, dy = y - m.my;
-        v += shape_w * (m.shape_log_norm - 0.5 * (m.ixx * dx * dx + 2 * m.ixy * dx * dy + m.iyy * dy * dy));
-      }
-      if (color && m.color_ready) {
-        const cv::Vec3d d(rgb[x][0] - m.cm[0], rgb[x][1] - m.cm[1], rgb[x][2] - m.cm[2]);
-        v += color_w * (m.color_log_norm - 0.5 * d.dot(m.cinv * d));
-      }
-      o[x] += static_cast<float>(v);
-    }
+  kernels::LayerTerms t;
+  t.shape = shape_w > 0 && m.shape_ready;
+  t.shape_weight = shape_w;
+  t.mx = m.mx, t.my = m.my, t.ixx = m.ixx, t.ixy = m.ixy, t.iyy = m.iyy, t.shape_log_norm = m.shape_log_norm;
+  t.colour = color_w > 0 && m.color_ready;
+  t.colour_weight = color_w;
+  t.colour_log_norm = m.color_log_norm;
+  for (int i = 0; i < 3; ++i) {
+    t.mean[i] = m.cm[i];
+    for (int k = 0; k < 3; ++k) t.inverse[i * 3 + k] = m.cinv(i, k);
   }
+  if (!t.shape && !t.colour) return;
+  for (int y = 0; y < lv.h; ++y)
+    kernels::add_layer_terms_row(lv.ref_rgb[0].ptr<float>(y), lv.ref_rgb[1].ptr<float>(y), lv.ref_rgb[2].ptr<float>(y),
+                                 y, lv.w, t, ll->ptr<float>(y));
 }
 
 // Mean-field E-step: lambda_k(x) proportional to L_k(x) exp(beta * sum of the
@@ -118,7 +117,7 @@ LayerModel estimate_model(const Level& lv, const cv::Mat& lambda, double sigma, 
   cv::Matx33d c2 = cv::Matx33d::zeros();
   for (int y = 0; y < lv.h; ++y) {
     const float* l = lambda.ptr<float>(y);
-    const cv::Vec3f* rgb = lv.ref_rgb.ptr<cv::Vec3f>(y);
+    const float *r = lv.ref_rgb[0].ptr<float>(y), *g = lv.ref_rgb[1].ptr<float>(y), *b = lv.ref_rgb[2].ptr<float>(y);
     for (int x = 0; x < lv.w; ++x) {
       const double w = l[x];
       if (w < 1e-4) continue;
@@ -128,7 +127,7 @@ LayerModel estimate_model(const Level& lv, const cv::Mat& lambda, double sigma, 
       sxx += w * x * x;
       sxy += w * x * y;
       syy += w * y * y;
-      const cv::Vec3d c(rgb[x][0], rgb[x][1], rgb[x][2]);
+      const cv::Vec3d c(r[x], g[x], b[x]);
       c1 += w * c;
       c2 += w * (c * c.t());
     }
@@ -190,7 +189,7 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
     for (int f : frames) fr.push_back(grad_pyramid(w.gray[f], levels));
     for (int l = 0; l < levels; ++l) {
       lv[l].ref = ref_g[l];
-      lv[l].ref_rgb = ref_c[l];
+      cv::split(ref_c[l], lv[l].ref_rgb);
       lv[l].w = ref_g[l].width();
       lv[l].h = ref_g[l].height();
       for (int f = 0; f < F; ++f) lv[l].frames.push_back(fr[f][l]);

@@ -3,7 +3,8 @@ mn_add_test(core_test unit
   SOURCES core/arena_test.cpp core/message_ring_test.cpp core/geometry_test.cpp core/image_test.cpp core/pixel_format_test.cpp
           core/mjpeg_test.cpp
   LIBS marionette_core PkgConfig::HWY PkgConfig::TURBOJPEG)
-mn_add_test(kernels_test unit SOURCES kernels/warp_kernels_test.cpp kernels/template_cost_test.cpp LIBS marionette_kernels)
+mn_add_test(kernels_test unit SOURCES kernels/warp_kernels_test.cpp kernels/template_cost_test.cpp kernels/layer_terms_test.cpp
+  LIBS marionette_kernels)
 mn_add_test(model_test unit SOURCES model/model_io_test.cpp model/model_bundle_test.cpp LIBS marionette_model PkgConfig::PNG)
 if(MARIONETTE_BUILD_TOOLS)
   mn_add_test(synth_test unit SOURCES synth/synth_test.cpp LIBS marionette_toolkit)
