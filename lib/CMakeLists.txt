@@ -25,11 +25,11 @@ target_link_libraries(marionette_model PUBLIC marionette_core opencv_core
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::PNG)
 mn_target_defaults(marionette_model)
 
-# lib/kernels: the fused warp/residual/Gauss-Newton/mean-field loops and the E-step's
-# shape and colour terms, Highway + scalar reference.
+# lib/kernels: the fused warp/residual/Gauss-Newton/mean-field loops, the E-step's
+# shape and colour terms and the Sobel pair, Highway + scalar reference.
 add_library(marionette_kernels STATIC kernels/warp_kernels_reference.cpp kernels/warp_kernels_hwy.cpp
   kernels/template_cost_reference.cpp kernels/template_cost_hwy.cpp
-  kernels/layer_terms_reference.cpp kernels/layer_terms_hwy.cpp)
+  kernels/layer_terms_reference.cpp kernels/layer_terms_hwy.cpp kernels/sobel_reference.cpp kernels/sobel_hwy.cpp)
 # The layer terms' two versions agree bit for bit only if neither fuses multiply-adds.
 set_source_files_properties(kernels/layer_terms_reference.cpp kernels/layer_terms_hwy.cpp
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -81,18 +81,18 @@ int merge_rigid_links(const cv::Mat& ref_rgb, double tol_px, std::vector<Link>* 
 namespace {
 
 // The support's pixels at one pyramid level, evenly thinned to at most max_pixels.
-std::vector<WeightedPixel> level_support(const cv::Mat& mask, const cv::Mat& ref, int level, int max_pixels) {
+PixelArrays level_support(const cv::Mat& mask, const cv::Mat& ref, int level, int max_pixels) {
   // At a coarser level a pixel is inside when most of its footprint is (> 200 of 255).
   cv::Mat m = mask;
   if (level > 0) cv::resize(mask, m, ref.size(), 0, 0, cv::INTER_AREA);
   const int count = cv::countNonZero(m > 200);
   const int step = std::max(1, static_cast<int>(std::ceil(static_cast<double>(count) / std::max(1, max_pixels))));
-  std::vector<WeightedPixel> px;
+  PixelArrays px;
   int i = 0;
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x)
       if (m.at<std::uint8_t>(y, x) > 200 && (i++ % step) == 0)
-        px.push_back({static_cast<float>(x), static_cast<float>(y), ref.at<float>(y, x), 1.0f});
+        px.push(static_cast<float>(x), static_cast<float>(y), ref.at<float>(y, x), 1.0f);
   return px;
 }
 
@@ -139,7 +139,7 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
   const std::vector<cv::Mat> ref_pyr = float_pyramid(w.gray[ref], levels);
 
   struct Walk {
-    std::vector<std::vector<WeightedPixel>> support;  // per level
+    std::vector<PixelArrays> support;  // per level, as the kernels read it
     const MotionTrack* seed = nullptr;
     std::vector<double> rms, inside;
     Affine2 prev, prev2;
@@ -191,7 +191,7 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
         for (int l = levels - 1; l >= 0; --l) {
           const double ox = std::ldexp(region.x, -l), oy = std::ldexp(region.y, -l);
           const Affine2 in_crop = Affine2::translation(-ox, -oy) * affine_to_level(m, l);
-          r = register_affine(wk.support[l], pyr[l], in_crop, o.registration);
+          r = register_affine(wk.support[l].view(), pyr[l], in_crop, o.registration);
           m = affine_from_level(Affine2::translation(ox, oy) * r.motion, l);
         }
         (*links)[i].motion.motion[t] = m;

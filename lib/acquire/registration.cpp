@@ -6,16 +6,25 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "kernels/sobel.h"
 #include "kernels/warp_kernels.h"
 
 namespace mn::acquire {
 
+void sobel_gradients(const cv::Mat& image32f, cv::Mat* gx, cv::Mat* gy) {
+  CV_Assert(image32f.type() == CV_32F);
+  gx->create(image32f.size(), CV_32F);
+  gy->create(image32f.size(), CV_32F);
+  if (image32f.empty()) return;
+  CV_Assert(gx->step1() == gy->step1());
+  kernels::sobel_pair(image32f.ptr<float>(), static_cast<std::ptrdiff_t>(image32f.step1()), image32f.cols,
+                      image32f.rows, gx->ptr<float>(), gy->ptr<float>(), static_cast<std::ptrdiff_t>(gx->step1()));
+}
+
 GradImage make_grad_image(const cv::Mat& image32f) {
   GradImage g;
   g.image = image32f;
-  // Sobel's 3x3 kernel sums to 8 times the central difference's slope.
-  cv::Sobel(image32f, g.gx, CV_32F, 1, 0, 3, 1.0 / 8.0, 0, cv::BORDER_REPLICATE);
-  cv::Sobel(image32f, g.gy, CV_32F, 0, 1, 3, 1.0 / 8.0, 0, cv::BORDER_REPLICATE);
+  sobel_gradients(image32f, &g.gx, &g.gy);
   return g;
 }
 

@@ -17,9 +17,9 @@
 namespace mn::kernels {
 
 struct LayerTerms {
-  bool shape = false;  // the shape term is added
+  bool shape = false;                                                                      // the shape term is added
   double shape_weight = 0, mx = 0, my = 0, ixx = 0, ixy = 0, iyy = 0, shape_log_norm = 0;  // S^-1 = [ixx ixy; ixy iyy]
-  bool colour = false;  // the colour term is added
+  bool colour = false;                                                                     // the colour term is added
   double colour_weight = 0, colour_log_norm = 0;
   double mean[3] = {}, inverse[9] = {};  // mc and C^-1 (row-major)
 };

@@ -4,6 +4,7 @@ mn_add_test(core_test unit
           core/mjpeg_test.cpp
   LIBS marionette_core PkgConfig::HWY PkgConfig::TURBOJPEG)
 mn_add_test(kernels_test unit SOURCES kernels/warp_kernels_test.cpp kernels/template_cost_test.cpp kernels/layer_terms_test.cpp
+  kernels/sobel_test.cpp
   LIBS marionette_kernels)
 mn_add_test(model_test unit SOURCES model/model_io_test.cpp model/model_bundle_test.cpp LIBS marionette_model PkgConfig::PNG)
 if(MARIONETTE_BUILD_TOOLS)

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <opencv2/imgproc.hpp>
 
 namespace mn::acquire {
 namespace {
@@ -43,6 +45,45 @@ double MaxDisplacementError(const Affine2& a, const Affine2& b, double x0, doubl
   for (Vec2 c : {Vec2{x0, y0}, Vec2{x0 + w, y0}, Vec2{x0, y0 + h}, Vec2{x0 + w, y0 + h}})
     e = std::max(e, norm(a.apply(c) - b.apply(c)));
   return e;
+}
+
+// make_grad_image's own Sobel pair against OpenCV's, bit for bit: random images from
+// one pixel to a frame's size (rows and columns of 1-3 take the replicated borders
+// only), and crops of a larger image copied out (on a view, cv::Sobel reads the parent
+// image past the crop's edges, where sobel_gradients replicates the edge).
+TEST(Registration, SobelGradientsAreOpenCVsBitForBit) {
+  cv::RNG rng(5);
+  cv::Mat big(97, 131, CV_32F);
+  rng.fill(big, cv::RNG::UNIFORM, 0.0, 255.0);
+  std::vector<cv::Mat> images = {big, big(cv::Rect(3, 5, 40, 31)).clone(), big(cv::Rect(0, 0, 17, 2)).clone()};
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(2, 1), cv::Size(1, 3), cv::Size(3, 2), cv::Size(5, 7),
+                              cv::Size(16, 9), cv::Size(33, 17), cv::Size(320, 240), cv::Size(640, 480)}) {
+    cv::Mat m(size, CV_32F);
+    rng.fill(m, cv::RNG::UNIFORM, -300.0, 300.0);
+    images.push_back(m);
+    cv::Mat gray8(size, CV_8U), levels;
+    rng.fill(gray8, cv::RNG::UNIFORM, 0, 256);
+    gray8.convertTo(levels, CV_32F);
+    images.push_back(levels);
+  }
+  for (const cv::Mat& image : images) {
+    cv::Mat want_x, want_y, got_x, got_y;
+    cv::Sobel(image, want_x, CV_32F, 1, 0, 3, 1.0 / 8.0, 0, cv::BORDER_REPLICATE);
+    cv::Sobel(image, want_y, CV_32F, 0, 1, 3, 1.0 / 8.0, 0, cv::BORDER_REPLICATE);
+    sobel_gradients(image, &got_x, &got_y);
+    ASSERT_EQ(got_x.size(), image.size());
+    ASSERT_EQ(got_y.size(), image.size());
+    for (int y = 0; y < image.rows; ++y)
+      for (int x = 0; x < image.cols; ++x) {
+        // Compared as bits: -0 and +0 would pass a float comparison.
+        ASSERT_EQ(std::memcmp(&got_x.at<float>(y, x), &want_x.at<float>(y, x), 4), 0)
+            << image.size() << " gx at (" << x << ", " << y << "): " << got_x.at<float>(y, x) << " vs "
+            << want_x.at<float>(y, x);
+        ASSERT_EQ(std::memcmp(&got_y.at<float>(y, x), &want_y.at<float>(y, x), 4), 0)
+            << image.size() << " gy at (" << x << ", " << y << "): " << got_y.at<float>(y, x) << " vs "
+            << want_y.at<float>(y, x);
+      }
+  }
 }
 
 TEST(Registration, RecoversAKnownAffineMotionOfATexturedPatch) {

@@ -85,7 +85,7 @@ TEST(LayerTermsReference, ColourTermIsTheMahalanobisDistance) {
   t.colour_weight = 1.0;
   t.colour_log_norm = 0.0;
   t.inverse[0] = 1.0 / 4, t.inverse[4] = 1.0 / 9, t.inverse[8] = 1.0 / 16;  // sigmas 2, 3, 4
-  const float r = 2, g = 3, b = 4;                                            // one sigma off in each
+  const float r = 2, g = 3, b = 4;                                          // one sigma off in each
   float out = 0.0f;
   add_layer_terms_row_reference(&r, &g, &b, 0, 1, t, &out);
   EXPECT_FLOAT_EQ(out, -1.5f);
