@@ -123,6 +123,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
   if (hinges)
     for (cv::Mat& m : hinge_parts(link.mask, min_area, o.hinge)) candidates.push_back({m, Kind::kHinge});
 
+  cv::Mat support_sum;  // the link's support summed over the smoothing box, once needed
   // (By index: a lost failing region appends its pieces.)
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     const Candidate candidate = candidates[c];
@@ -171,17 +172,16 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
           if (na > 0 && nb > 0) gain.at<float>(y, x) = a.cost.at<float>(y, x) / na - b.cost.at<float>(y, x) / nb;
         }
       if (candidate.kind == Kind::kColour) continue;
-      cv::Mat support;
-      link.mask.convertTo(support, CV_32F, 1.0 / 255.0);
       const cv::Size box(o.smooth_px, o.smooth_px);
-      cv::Mat gain_sum, support_sum;
+      if (support_sum.empty()) {  // the link's, the same for every round of every candidate
+        cv::Mat support;
+        link.mask.convertTo(support, CV_32F, 1.0 / 255.0);
+        cv::boxFilter(support, support_sum, CV_32F, box, {-1, -1}, false);
+      }
+      cv::Mat gain_sum;
       cv::boxFilter(gain, gain_sum, CV_32F, box, {-1, -1}, false);
-      cv::boxFilter(support, support_sum, CV_32F, box, {-1, -1}, false);
-      cv::Mat moved = gain_sum > o.min_gain * support_sum;
-      moved &= link.mask;
-      cv::Mat in_roi = cv::Mat::zeros(link.mask.size(), CV_8U);
-      in_roi(roi).setTo(255);
-      moved &= in_roi;
+      cv::Mat moved = cv::Mat::zeros(link.mask.size(), CV_8U);
+      moved(roi).setTo(255, (gain_sum(roi) > o.min_gain * support_sum(roi)) & link.mask(roi));
       const cv::Mat next = largest_component(moved, &part);
       if (cv::countNonZero(next) < min_area / 2) {
         why_lost = "round " + std::to_string(round + 1) + ": support down to " +

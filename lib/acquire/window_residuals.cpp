@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "acquire/registration.h"
 #include "kernels/warp_kernels.h"
@@ -44,13 +45,23 @@ cv::Mat within_px(const cv::Mat& mask, int px) {
 cv::Mat largest_component(const cv::Mat& mask, const cv::Mat* prefer) {
   cv::Mat cc, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, cc, stats, centroids, 4, CV_32S);
-  int best = -1;
-  double best_score = 0.0;
-  for (int c = 1; c < n; ++c) {
-    const double score =
-        prefer ? cv::countNonZero((cc == c) & *prefer) : static_cast<double>(stats.at<int>(c, cv::CC_STAT_AREA));
-    if (score > best_score) best = c, best_score = score;
+  // A component's score: its area, or with `prefer` how many of its pixels that holds
+  // (counted in one pass over the image, not one per component).
+  std::vector<long> score(n, 0);
+  if (prefer) {
+    for (int y = 0; y < cc.rows; ++y) {
+      const int* c = cc.ptr<int>(y);
+      const std::uint8_t* p = prefer->ptr<std::uint8_t>(y);
+      for (int x = 0; x < cc.cols; ++x)
+        if (c[x] > 0 && p[x]) ++score[c[x]];
+    }
+  } else {
+    for (int c = 1; c < n; ++c) score[c] = stats.at<int>(c, cv::CC_STAT_AREA);
   }
+  int best = -1;
+  long best_score = 0;
+  for (int c = 1; c < n; ++c)
+    if (score[c] > best_score) best = c, best_score = score[c];
   return best < 0 ? cv::Mat::zeros(mask.size(), CV_8U) : cv::Mat(cc == best);
 }
 
