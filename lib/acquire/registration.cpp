@@ -30,8 +30,16 @@ GradImage make_grad_image(const cv::Mat& image32f) {
 
 std::vector<cv::Mat> float_pyramid(const cv::Mat& image8u, int levels) {
   std::vector<cv::Mat> out;
-  cv::Mat cur;
-  image8u.convertTo(cur, CV_32F);  // (the depth: the channels stay)
+  // 8-bit to float, element by element (the channels stay): cv::Mat::convertTo's own
+  // set-up cost more than the conversion on the small crops of the link walk.
+  CV_Assert(image8u.depth() == CV_8U);
+  cv::Mat cur(image8u.size(), CV_MAKETYPE(CV_32F, image8u.channels()));
+  const int row_elements = image8u.cols * image8u.channels();
+  for (int y = 0; y < image8u.rows; ++y) {
+    const std::uint8_t* src = image8u.ptr<std::uint8_t>(y);
+    float* dst = cur.ptr<float>(y);
+    for (int i = 0; i < row_elements; ++i) dst[i] = src[i];
+  }
   for (int l = 0; l < levels; ++l) {
     out.push_back(cur);
     if (l + 1 < levels) {
