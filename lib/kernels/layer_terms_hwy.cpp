@@ -25,6 +25,14 @@ using DD = hn::ScalableTag<double>;
 using DF = hn::Rebind<float, DD>;  // as many float lanes as DD has doubles
 using VD = hn::Vec<DD>;
 
+// One row c of C^-1 times d, summed from 0 term by term as the reference does.
+HWY_INLINE VD RowTimes(const double* c, VD d0, VD d1, VD d2) {
+  const DD dd;
+  VD s = hn::Add(hn::Zero(dd), hn::Mul(hn::Set(dd, c[0]), d0));
+  s = hn::Add(s, hn::Mul(hn::Set(dd, c[1]), d1));
+  return hn::Add(s, hn::Mul(hn::Set(dd, c[2]), d2));
+}
+
 void AddLayerTermsRow(const float* r, const float* g, const float* b, int y, int width, const LayerTerms& t,
                       float* out) {
   const DD dd;
@@ -45,15 +53,13 @@ void AddLayerTermsRow(const float* r, const float* g, const float* b, int y, int
       v = hn::Add(v, hn::Mul(hn::Set(dd, t.shape_weight), hn::Sub(hn::Set(dd, t.shape_log_norm), hn::Mul(half, q))));
     }
     if (t.colour) {
-      const VD d[3] = {hn::Sub(hn::PromoteTo(dd, hn::LoadU(df, r + x)), hn::Set(dd, t.mean[0])),
-                       hn::Sub(hn::PromoteTo(dd, hn::LoadU(df, g + x)), hn::Set(dd, t.mean[1])),
-                       hn::Sub(hn::PromoteTo(dd, hn::LoadU(df, b + x)), hn::Set(dd, t.mean[2]))};
-      VD dot = hn::Zero(dd);
-      for (int i = 0; i < 3; ++i) {
-        VD s = hn::Zero(dd);
-        for (int k = 0; k < 3; ++k) s = hn::Add(s, hn::Mul(hn::Set(dd, t.inverse[i * 3 + k]), d[k]));
-        dot = hn::Add(dot, hn::Mul(d[i], s));
-      }
+      // (Named, not an array: SVE vectors cannot be array elements.)
+      const VD d0 = hn::Sub(hn::PromoteTo(dd, hn::LoadU(df, r + x)), hn::Set(dd, t.mean[0]));
+      const VD d1 = hn::Sub(hn::PromoteTo(dd, hn::LoadU(df, g + x)), hn::Set(dd, t.mean[1]));
+      const VD d2 = hn::Sub(hn::PromoteTo(dd, hn::LoadU(df, b + x)), hn::Set(dd, t.mean[2]));
+      VD dot = hn::Add(hn::Zero(dd), hn::Mul(d0, RowTimes(t.inverse, d0, d1, d2)));
+      dot = hn::Add(dot, hn::Mul(d1, RowTimes(t.inverse + 3, d0, d1, d2)));
+      dot = hn::Add(dot, hn::Mul(d2, RowTimes(t.inverse + 6, d0, d1, d2)));
       v = hn::Add(v,
                   hn::Mul(hn::Set(dd, t.colour_weight), hn::Sub(hn::Set(dd, t.colour_log_norm), hn::Mul(half, dot))));
     }
