@@ -16,16 +16,6 @@ namespace {
 
 constexpr double kLog2Pi = 1.8378770664093453;
 
-// Psi_i of Eq. 7 at one pyramid level, with the inverses the E-step needs.
-struct LayerModel {
-  double sigma = 8.0;
-  bool shape_ready = false, color_ready = false;
-  double mx = 0, my = 0, ixx = 0, ixy = 0, iyy = 0, shape_log_norm = 0;  // inverse covariance and -log(2 pi |S|^1/2)
-  cv::Vec3d cm;
-  cv::Matx33d cinv;
-  double color_log_norm = 0;
-};
-
 // The images of one pyramid level.
 struct Level {
   int w = 0, h = 0;
@@ -52,18 +42,8 @@ void residual_loglik(const Level& lv, const std::vector<Affine2>& motion, double
   }
 }
 
-void add_shape_color(const Level& lv, const LayerModel& m, double shape_w, double color_w, cv::Mat* ll) {
-  kernels::LayerTerms t;
-  t.shape = shape_w > 0 && m.shape_ready;
-  t.shape_weight = shape_w;
-  t.mx = m.mx, t.my = m.my, t.ixx = m.ixx, t.ixy = m.ixy, t.iyy = m.iyy, t.shape_log_norm = m.shape_log_norm;
-  t.colour = color_w > 0 && m.color_ready;
-  t.colour_weight = color_w;
-  t.colour_log_norm = m.color_log_norm;
-  for (int i = 0; i < 3; ++i) {
-    t.mean[i] = m.cm[i];
-    for (int k = 0; k < 3; ++k) t.inverse[i * 3 + k] = m.cinv(i, k);
-  }
+// Adds a layer's shape and colour terms (Eq. 5, 6) to its log-likelihood plane.
+void add_shape_color(const Level& lv, const kernels::LayerTerms& t, cv::Mat* ll) {
   if (!t.shape && !t.colour) return;
   for (int y = 0; y < lv.h; ++y)
     kernels::add_layer_terms_row(lv.ref_rgb[0].ptr<float>(y), lv.ref_rgb[1].ptr<float>(y), lv.ref_rgb[2].ptr<float>(y),
@@ -108,10 +88,13 @@ void mean_field(const std::vector<cv::Mat>& loglik, int sweeps, double beta, std
   }
 }
 
-// Psi of Eq. 7 from the current posteriors (shape and colour moments, weighted by lambda).
-LayerModel estimate_model(const Level& lv, const cv::Mat& lambda, double sigma, int level, const LayerOptions& o) {
-  LayerModel m;
-  m.sigma = sigma;
+// The shape and colour parts of Psi (Eq. 7) from the current posteriors (moments
+// weighted by lambda), with the inverses and weights the E-step adds them with; a term
+// is off when it is not used or its covariance is singular.
+kernels::LayerTerms estimate_model(const Level& lv, const cv::Mat& lambda, int level, const LayerOptions& o) {
+  kernels::LayerTerms m;
+  m.shape_weight = o.use_shape ? o.shape_weight : 0.0;
+  m.colour_weight = o.use_color ? o.color_weight : 0.0;
   double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
   cv::Vec3d c1(0, 0, 0);
   cv::Matx33d c2 = cv::Matx33d::zeros();
@@ -145,16 +128,20 @@ LayerModel estimate_model(const Level& lv, const cv::Mat& lambda, double sigma, 
     m.iyy = cxx / det;
     m.ixy = -cxy / det;
     m.shape_log_norm = -std::log(2 * M_PI) - 0.5 * std::log(det);
-    m.shape_ready = true;
+    m.shape = m.shape_weight > 0;
   }
-  m.cm = c1 / sw;
-  cv::Matx33d cov = c2 * (1.0 / sw) - m.cm * m.cm.t();
+  const cv::Vec3d mean = c1 / sw;
+  cv::Matx33d cov = c2 * (1.0 / sw) - mean * mean.t();
   for (int i = 0; i < 3; ++i) cov(i, i) += o.color_floor;
   const double cdet = cv::determinant(cov);
   if (cdet > 1e-9) {
-    m.cinv = cov.inv();
-    m.color_log_norm = -1.5 * kLog2Pi - 0.5 * std::log(cdet);
-    m.color_ready = true;
+    const cv::Matx33d inverse = cov.inv();
+    for (int i = 0; i < 3; ++i) {
+      m.mean[i] = mean[i];
+      for (int k = 0; k < 3; ++k) m.inverse[i * 3 + k] = inverse(i, k);
+    }
+    m.colour_log_norm = -1.5 * kLog2Pi - 0.5 * std::log(cdet);
+    m.colour = m.colour_weight > 0;
   }
   return m;
 }
@@ -218,7 +205,7 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
         cv::resize(m, up, cv::Size(L.w, L.h), 0, 0, cv::INTER_LINEAR);
         m = up;
       }
-    std::vector<LayerModel> models(K);
+    std::vector<kernels::LayerTerms> models(K);
     bool have_models = false;
     std::vector<cv::Mat> ll;  // reused by every E-step of this level
     PixelArrays px;           // and by every layer's M-step
@@ -228,8 +215,7 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
         std::vector<Affine2> ml(F);
         for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
         residual_loglik(L, ml, sigma[k], outlier_log, &ll[k]);
-        if (have_models)
-          add_shape_color(L, models[k], o.use_shape ? o.shape_weight : 0.0, o.use_color ? o.color_weight : 0.0, &ll[k]);
+        if (have_models) add_shape_color(L, models[k], &ll[k]);
       }
       double out = F * outlier_log;
       if (have_models && o.use_shape) out += -o.shape_weight * std::log(static_cast<double>(L.w) * L.h);
@@ -264,7 +250,7 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
           wsum += c.weight;
         }
         if (wsum > 8.0) sigma[k] = std::max(o.min_sigma, std::sqrt(wsq / wsum));
-        models[k] = estimate_model(L, lambda[k], sigma[k], l, o);
+        models[k] = estimate_model(L, lambda[k], l, o);
       }
       have_models = true;
       e_step();
