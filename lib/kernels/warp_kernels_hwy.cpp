@@ -6,10 +6,10 @@
 // Lanes are pixels. A lane samples by gathering its 2x2 neighbourhood, or, when the
 // lanes' neighbourhoods lie side by side in a row, by loading them (the same pixels, so
 // the same result); lanes outside the frame read pixel (0, 0) and are masked out of
-// every result. Tails (the last
-// partial vector of a row or a support) run through small stack buffers padded with
-// harmless values (weight 0), so no load or store touches memory past the caller's
-// arrays; mean_field_row's first and last pixel of a row use the scalar pixel code.
+// every result. Tails (the last partial vector of a row or a support) run through small
+// stack buffers padded with harmless values (weight 0), so no load or store touches
+// memory past the caller's arrays; mean_field_row's first and last pixel of a row use
+// the scalar pixel code.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -69,16 +69,22 @@ HWY_INLINE VF Blend(VF v00, VF v01, VF v10, VF v11, VF fx, VF fy) {
   return hn::MulAdd(fy, hn::Sub(bottom, top), top);
 }
 
-// Where the lanes' neighbourhoods lie side by side in one row (a near-translation
-// warping a run of a row: the usual case), plain loads read the very pixels the
-// gathers would, at a fraction of their cost.
+// Whether the lanes' neighbourhoods lie side by side in one row (lane i's index is the
+// first lane's + i: a near-translation warping a run of a row, the usual case); then
+// plain loads from *first read the very pixels the gathers would, at a fraction of
+// their cost.
+HWY_INLINE bool SideBySide(VI index, std::int32_t* first) {
+  const DI di;
+  *first = hn::GetLane(index);
+  return hn::AllTrue(di, hn::Eq(index, hn::Add(hn::Iota(di, 0), hn::Set(di, *first))));
+}
+
 HWY_INLINE VF Sample(const PlaneF& p, VI index, VF fx, VF fy) {
   const DF df;
-  const DI di;
   const float* r0 = p.data;
   const float* r1 = p.data + p.stride;
-  const std::int32_t first = hn::GetLane(index);
-  if (hn::AllTrue(di, hn::Eq(index, hn::Add(hn::Iota(di, 0), hn::Set(di, first))))) {
+  std::int32_t first;
+  if (SideBySide(index, &first)) {
     const VF v00 = hn::LoadU(df, r0 + first), v01 = hn::LoadU(df, r0 + first + 1);
     const VF v10 = hn::LoadU(df, r1 + first), v11 = hn::LoadU(df, r1 + first + 1);
     return Blend(v00, v01, v10, v11, fx, fy);
@@ -357,9 +363,8 @@ HWY_INLINE VF SampleBytes(const PlaneU8& p, VI index, VF fx, VF fy) {
   static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the byte order of the words read");
   const DF df;
   const DI di;
-  // Side by side in one row, as in Sample: plain loads of the same bytes.
-  const std::int32_t first = hn::GetLane(index);
-  if (hn::AllTrue(di, hn::Eq(index, hn::Add(hn::Iota(di, 0), hn::Set(di, first))))) {
+  std::int32_t first;
+  if (SideBySide(index, &first)) {  // plain loads of the same bytes
     const std::uint8_t* r0 = p.data + first;
     const std::uint8_t* r1 = r0 + p.stride;
     return Blend(LoadBytes(r0), LoadBytes(r0 + 1), LoadBytes(r1), LoadBytes(r1 + 1), fx, fy);
