@@ -11,20 +11,15 @@
 
 namespace mn::acquire {
 
-void sobel_gradients(const cv::Mat& image32f, cv::Mat* gx, cv::Mat* gy) {
-  CV_Assert(image32f.type() == CV_32F);
-  gx->create(image32f.size(), CV_32F);
-  gy->create(image32f.size(), CV_32F);
-  if (image32f.empty()) return;
-  CV_Assert(gx->step1() == gy->step1());
-  kernels::sobel_pair(image32f.ptr<float>(), static_cast<std::ptrdiff_t>(image32f.step1()), image32f.cols,
-                      image32f.rows, gx->ptr<float>(), gy->ptr<float>(), static_cast<std::ptrdiff_t>(gx->step1()));
-}
-
 GradImage make_grad_image(const cv::Mat& image32f) {
+  CV_Assert(image32f.type() == CV_32F);
   GradImage g;
   g.image = image32f;
-  sobel_gradients(image32f, &g.gx, &g.gy);
+  g.gx.create(image32f.size(), CV_32F);
+  g.gy.create(image32f.size(), CV_32F);
+  if (!image32f.empty())
+    kernels::sobel_pair(image32f.ptr<float>(), static_cast<std::ptrdiff_t>(image32f.step1()), image32f.cols,
+                        image32f.rows, g.gx.ptr<float>(), g.gy.ptr<float>(), static_cast<std::ptrdiff_t>(g.gx.step1()));
   return g;
 }
 

@@ -24,15 +24,12 @@ struct GradImage {
   int height() const { return image.rows; }
 };
 
-/// Gradients of a float image (Sobel 3x3, scaled to a per-pixel derivative).
+/// Gradients of a float image (Sobel 3x3, scaled to a per-pixel derivative): what
+/// cv::Sobel (3x3, scale 1/8, BORDER_REPLICATE) gives in x and in y, bit for bit, from
+/// kernels::sobel_pair (one pass, without OpenCV's per-call set-up; most calls are on
+/// small crops of a frame). A view into a larger image is filtered as an image of its
+/// own, its edges replicated (cv::Sobel would read the parent past them).
 GradImage make_grad_image(const cv::Mat& image32f);
-
-/// The gradients make_grad_image stores: what cv::Sobel (3x3, scale 1/8,
-/// BORDER_REPLICATE) gives in x and in y, bit for bit, in one pass over the image and
-/// without OpenCV's per-call set-up (most calls are on small crops of a frame). A view
-/// into a larger image is filtered as an image of its own, its edges replicated
-/// (cv::Sobel would read the parent past them).
-void sobel_gradients(const cv::Mat& image32f, cv::Mat* gx, cv::Mat* gy);
 
 /// `levels` float images (CV_8UC1 -> CV_32F, CV_8UC3 -> CV_32FC3), level 0 = the input,
 /// each next one pyrDown'ed.

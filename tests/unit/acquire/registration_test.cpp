@@ -50,7 +50,7 @@ double MaxDisplacementError(const Affine2& a, const Affine2& b, double x0, doubl
 // make_grad_image's own Sobel pair against OpenCV's, bit for bit: random images from
 // one pixel to a frame's size (rows and columns of 1-3 take the replicated borders
 // only), and crops of a larger image copied out (on a view, cv::Sobel reads the parent
-// image past the crop's edges, where sobel_gradients replicates the edge).
+// image past the crop's edges, where make_grad_image replicates the edge).
 TEST(Registration, SobelGradientsAreOpenCVsBitForBit) {
   cv::RNG rng(5);
   cv::Mat big(97, 131, CV_32F);
@@ -67,10 +67,11 @@ TEST(Registration, SobelGradientsAreOpenCVsBitForBit) {
     images.push_back(levels);
   }
   for (const cv::Mat& image : images) {
-    cv::Mat want_x, want_y, got_x, got_y;
+    cv::Mat want_x, want_y;
     cv::Sobel(image, want_x, CV_32F, 1, 0, 3, 1.0 / 8.0, 0, cv::BORDER_REPLICATE);
     cv::Sobel(image, want_y, CV_32F, 0, 1, 3, 1.0 / 8.0, 0, cv::BORDER_REPLICATE);
-    sobel_gradients(image, &got_x, &got_y);
+    const GradImage g = make_grad_image(image);
+    const cv::Mat &got_x = g.gx, &got_y = g.gy;
     ASSERT_EQ(got_x.size(), image.size());
     ASSERT_EQ(got_y.size(), image.size());
     for (int y = 0; y < image.rows; ++y)
