@@ -5,7 +5,8 @@
 //
 // Sampling is warp_kernels.h's bilinear one (same inside rule, same 2x2 footprint). The
 // scalar reference (template_cost_reference.cpp) defines the result; the Highway version
-// (template_cost_hwy.cpp) agrees with it to float rounding on every compiled target.
+// (template_cost_hwy.cpp) agrees with it to float rounding on every compiled target, and
+// the targets with fused multiply-adds (AVX2, AVX-512, NEON, SVE) agree bit for bit.
 // Neither allocates: the tracker calls this on its allocation-free per-frame path.
 #pragma once
 

@@ -14,6 +14,10 @@
 // reads the same four pixels with the same fractions, so the path taken does not change
 // the result. The support's last partial vector goes through stack buffers; its padding
 // lanes are masked out.
+//
+// The sums keep 16 partials whatever the vector width (pixel i adds to partial i % 16),
+// so that every target with fused multiply-adds (AVX2, AVX-512, NEON, SVE up to 512
+// bits) returns the same bits: the tracker's poses do not depend on the CPU.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -43,11 +47,29 @@ using MI = hn::Mask<DI>;
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
-// Float partial sums go to double every kFlushVectors vectors, so that templates of tens
-// of thousands of pixels keep float-rounding accuracy.
-constexpr std::size_t kFlushVectors = 64;
+// The partial sums: pixel i of the template adds to partial i % kChunk (vectors of up
+// to kChunk lanes tile a chunk; wider ones, SVE past 512 bits, use kMaxLanes partials).
+constexpr std::size_t kChunk = 16;
+constexpr std::size_t kPartials = kMaxLanes > kChunk ? kMaxLanes : kChunk;
 
-HWY_INLINE double Total(VF v) { return static_cast<double>(hn::GetLane(hn::SumOfLanes(DF(), v))); }
+// Float partial sums go to double every kFlushPixels pixels (at the same pixels on every
+// target), so that templates of tens of thousands of pixels keep float-rounding accuracy.
+constexpr std::size_t kFlushPixels = 1024;
+
+// Adds the vector of pixels i .. i + N - 1 to their partials.
+HWY_INLINE void AddToPartials(float* partial, std::size_t i, VF v) {
+  const DF df;
+  float* at = partial + (i % kChunk);
+  hn::Store(hn::Add(hn::Load(df, at), v), df, at);
+}
+
+// The partials added in order in double, then zeroed.
+HWY_INLINE double Flush(float* partial) {
+  double total = 0.0;
+  for (std::size_t l = 0; l < kPartials; ++l) total += static_cast<double>(partial[l]);
+  std::fill(partial, partial + kPartials, 0.0f);
+  return total;
+}
 
 // The template's last partial vector, zero-padded (the padding lanes are masked out).
 struct Tail {
@@ -141,11 +163,11 @@ HWY_INLINE bool SampleByLoads(const PlaneF& p, bool rows_descend, MF inside, VI 
   return true;
 }
 
-// acc += w r^2 for one vector of template pixels under pose m; lanes past `valid` (the
-// tail's padding) add nothing.
+// w r^2 for one vector of template pixels under pose m; lanes past `valid` (the tail's
+// padding) are 0.
 template <bool kTail>
-HWY_INLINE void CostStep(const PlaneF& frame, const AffineF& m, VF outside, VF x, VF y, VF value, VF w,
-                         std::size_t valid, VF& acc) {
+HWY_INLINE VF CostStep(const PlaneF& frame, const AffineF& m, VF outside, VF x, VF y, VF value, VF w,
+                       std::size_t valid) {
   const DF df;
   const DI di;
   const VF qx = hn::MulAdd(hn::Set(df, m.a11), x, hn::MulAdd(hn::Set(df, m.a12), y, hn::Set(df, m.tx)));
@@ -164,29 +186,25 @@ HWY_INLINE void CostStep(const PlaneF& frame, const AffineF& m, VF outside, VF x
   const VF r = hn::IfThenElse(inside, hn::Sub(value, v), outside);
   VF wr2 = hn::Mul(w, hn::Mul(r, r));
   if (kTail) wr2 = hn::IfThenElseZero(hn::FirstN(df, valid), wr2);
-  acc = hn::Add(acc, wr2);
+  return wr2;
 }
 
 double WeightSum(const Support& s) {
   const DF df;
   const std::size_t n = hn::Lanes(df);
   double total = 0.0;
-  VF acc = hn::Zero(df);
-  std::size_t i = 0, since_flush = 0;
+  HWY_ALIGN float partial[kPartials] = {};
+  std::size_t i = 0;
   for (; i + n <= s.n; i += n) {
-    acc = hn::Add(acc, hn::LoadU(df, s.weight + i));
-    if (++since_flush == kFlushVectors) {
-      total += Total(acc);
-      acc = hn::Zero(df);
-      since_flush = 0;
-    }
+    AddToPartials(partial, i, hn::LoadU(df, s.weight + i));
+    if ((i + n) % kFlushPixels == 0) total += Flush(partial);
   }
   if (i < s.n) {
     HWY_ALIGN float rest[kMaxLanes] = {};
     std::memcpy(rest, s.weight + i, (s.n - i) * sizeof(float));
-    acc = hn::Add(acc, hn::Load(df, rest));
+    AddToPartials(partial, i, hn::Load(df, rest));
   }
-  return total + Total(acc);
+  return total + Flush(partial);
 }
 
 // The cost sums of pose m0 and, when kPair, of m1 too, in one pass over the template.
@@ -196,28 +214,26 @@ void PoseCosts(const Support& s, const PlaneF& frame, const AffineF& m0, const A
   const DF df;
   const std::size_t n = hn::Lanes(df);
   double total0 = 0.0, total1 = 0.0;
-  VF acc0 = hn::Zero(df), acc1 = hn::Zero(df);
-  std::size_t i = 0, since_flush = 0;
+  HWY_ALIGN float partial0[kPartials] = {}, partial1[kPartials] = {};
+  std::size_t i = 0;
   for (; i + n <= s.n; i += n) {
     const VF x = hn::LoadU(df, s.x + i), y = hn::LoadU(df, s.y + i);
     const VF value = hn::LoadU(df, s.value + i), w = hn::LoadU(df, s.weight + i);
-    CostStep<false>(frame, m0, outside, x, y, value, w, n, acc0);
-    if (kPair) CostStep<false>(frame, m1, outside, x, y, value, w, n, acc1);
-    if (++since_flush == kFlushVectors) {
-      total0 += Total(acc0);
-      if (kPair) total1 += Total(acc1);
-      acc0 = acc1 = hn::Zero(df);
-      since_flush = 0;
+    AddToPartials(partial0, i, CostStep<false>(frame, m0, outside, x, y, value, w, n));
+    if (kPair) AddToPartials(partial1, i, CostStep<false>(frame, m1, outside, x, y, value, w, n));
+    if ((i + n) % kFlushPixels == 0) {
+      total0 += Flush(partial0);
+      if (kPair) total1 += Flush(partial1);
     }
   }
   if (i < s.n) {
     const Tail t(s, i);
     const VF x = hn::Load(df, t.x), y = hn::Load(df, t.y), value = hn::Load(df, t.value), w = hn::Load(df, t.weight);
-    CostStep<true>(frame, m0, outside, x, y, value, w, s.n - i, acc0);
-    if (kPair) CostStep<true>(frame, m1, outside, x, y, value, w, s.n - i, acc1);
+    AddToPartials(partial0, i, CostStep<true>(frame, m0, outside, x, y, value, w, s.n - i));
+    if (kPair) AddToPartials(partial1, i, CostStep<true>(frame, m1, outside, x, y, value, w, s.n - i));
   }
-  *cost0 = total0 + Total(acc0);
-  if (kPair) *cost1 = total1 + Total(acc1);
+  *cost0 = total0 + Flush(partial0);
+  if (kPair) *cost1 = total1 + Flush(partial1);
 }
 
 void TemplateCosts(const Support& tmpl, const PlaneF& frame, const AffineF* poses, std::size_t count,

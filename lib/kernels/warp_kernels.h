@@ -13,7 +13,9 @@
 // it, in the same float arithmetic; the Highway versions (warp_kernels_hwy.cpp) run on
 // the best target this CPU has and are compared with the reference on every compiled
 // target (tests/unit/kernels). They agree to float rounding, not bit for bit: the SIMD
-// code fuses multiply-adds and sums in another order.
+// code fuses multiply-adds and sums in another order. Among themselves the targets with
+// fused multiply-adds (AVX2, AVX-512, NEON, SVE) agree bit for bit: the sums keep 16
+// partials whatever the vector width, so the model learnt does not depend on the CPU.
 //
 // Bilinear sampling is the one of registration.h: a point samples when it lies in
 // [0, w-1] x [0, h-1] and reads the 2x2 pixels whose top-left is (min(floor x, w-2),

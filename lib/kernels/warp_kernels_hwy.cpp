@@ -3,7 +3,12 @@
 // compiles this file once per SIMD target and HWY_DYNAMIC_DISPATCH picks the best one
 // the CPU runs.
 //
-// Lanes are pixels. A lane samples by gathering its 2x2 neighbourhood, or, when the
+// Lanes are pixels. Every target runs at most 16 lanes (kChunk), and the sums over a
+// support are kept in 16 partial sums whatever the target's width (pixel i goes to
+// partial i % 16, vectors narrower than 16 lanes take turns): with the same fused
+// multiply-adds on every FMA target (AVX2, AVX-512, NEON, SVE), every kernel's result is
+// the same bit for bit on all of them, so a model does not depend on the CPU that
+// learnt it. A lane samples by gathering its 2x2 neighbourhood, or, when the
 // lanes' neighbourhoods lie side by side in a row, by loading them (the same pixels, so
 // the same result); lanes outside the frame read pixel (0, 0) and are masked out of
 // every result. Tails (the last partial vector of a row or a support) run through small
@@ -33,13 +38,16 @@ namespace {
 
 namespace hn = hwy::HWY_NAMESPACE;
 
-using DF = hn::ScalableTag<float>;
+// The sums' fixed width: the lanes of one chunk of support pixels (a power of two, so
+// that every target's vectors, themselves powers of two, tile it).
+constexpr std::size_t kChunk = 16;
+using DF = hn::CappedTag<float, kChunk>;
 using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 using MF = hn::Mask<DF>;
 
-constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+constexpr std::size_t kMaxLanes = kChunk;  // DF never has more
 
 // Where a vector of points falls in a plane: the 2x2 neighbourhood's top-left index,
 // the fractions, and which lanes are inside. Out-parameters, not a struct: SVE vectors
@@ -140,9 +148,9 @@ void GaussianLoglikRow(const float* ref_row, int y, int width, const PlaneF& fra
 
 // ------------------------------------------------------------------ sums over a support
 
-// A support's last partial vector, padded with weight-0 pixels at (0, 0).
+// A support's last partial chunk, padded with weight-0 pixels at (0, 0).
 struct Tail {
-  HWY_ALIGN float x[kMaxLanes] = {}, y[kMaxLanes] = {}, value[kMaxLanes] = {}, weight[kMaxLanes] = {};
+  HWY_ALIGN float x[kChunk] = {}, y[kChunk] = {}, value[kChunk] = {}, weight[kChunk] = {};
   Tail(const Support& s, std::size_t i) {
     const std::size_t rest = s.n - i;
     std::memcpy(x, s.x + i, rest * sizeof(float));
@@ -152,11 +160,48 @@ struct Tail {
   }
 };
 
-// Float partial sums are flushed into double totals every kFlushVectors vectors to keep
+// Float partial sums are flushed into double totals every kFlushChunks chunks to keep
 // their precision over supports of many thousand pixels.
-constexpr std::size_t kFlushVectors = 64;
+constexpr std::size_t kFlushChunks = 64;
 
-HWY_INLINE double Total(VF v) { return static_cast<double>(hn::GetLane(hn::SumOfLanes(DF(), v))); }
+// The kChunk partial sums at `partial`, added in lane order in double, then zeroed.
+HWY_INLINE double Flush(float* partial) {
+  double total = 0.0;
+  for (std::size_t l = 0; l < kChunk; ++l) total += static_cast<double>(partial[l]);
+  std::fill(partial, partial + kChunk, 0.0f);
+  return total;
+}
+
+// Adds w * a * b to the partial sums at `acc` (a vector's lanes of one sum).
+HWY_INLINE void Accumulate(float* acc, VF wa, VF b) {
+  const DF df;
+  hn::Store(hn::MulAdd(wa, b, hn::Load(df, acc)), df, acc);
+}
+
+// Runs step(x, y, value, weight, lane offset) over a support, chunk by chunk, each
+// chunk's vectors in turn with their lane offset in the chunk; the last partial chunk
+// is padded (Tail). flush() after every kFlushChunks chunks and at the end.
+template <class Step, class FlushFn>
+HWY_INLINE void ForEachChunk(const Support& s, const Step& step, const FlushFn& flush) {
+  const DF df;
+  const std::size_t n = hn::Lanes(df);
+  std::size_t i = 0, since_flush = 0;
+  for (; i + kChunk <= s.n; i += kChunk) {
+    for (std::size_t j = 0; j < kChunk; j += n)
+      step(hn::LoadU(df, s.x + i + j), hn::LoadU(df, s.y + i + j), hn::LoadU(df, s.value + i + j),
+           hn::LoadU(df, s.weight + i + j), j);
+    if (++since_flush == kFlushChunks) {
+      flush();
+      since_flush = 0;
+    }
+  }
+  if (i < s.n) {
+    const Tail t(s, i);
+    for (std::size_t j = 0; j < kChunk; j += n)
+      step(hn::Load(df, t.x + j), hn::Load(df, t.y + j), hn::Load(df, t.value + j), hn::Load(df, t.weight + j), j);
+  }
+  flush();
+}
 
 HWY_INLINE void Warp(const AffineF& m, VF x, VF y, VF* qx, VF* qy) {
   const DF df;
@@ -164,9 +209,9 @@ HWY_INLINE void Warp(const AffineF& m, VF x, VF y, VF* qx, VF* qy) {
   *qy = hn::MulAdd(hn::Set(df, m.a21), x, hn::MulAdd(hn::Set(df, m.a22), y, hn::Set(df, m.ty)));
 }
 
-// (Accumulators are passed by reference, not kept in a struct: SVE vectors cannot be members.)
-HWY_INLINE void HuberStep(const PlaneF& frame, const AffineF& m, float c, VF x, VF y, VF value, VF w, VF& cost,
-                          VF& weight, VF& sq) {
+// cost, weight and sq: each sum's partials for this vector's lanes.
+HWY_INLINE void HuberStep(const PlaneF& frame, const AffineF& m, float c, VF x, VF y, VF value, VF w, float* cost,
+                          float* weight, float* sq) {
   const DF df;
   VF qx, qy;
   Warp(m, x, y, &qx, &qy);
@@ -180,49 +225,30 @@ HWY_INLINE void HuberStep(const PlaneF& frame, const AffineF& m, float c, VF x, 
   const VF quad = hn::Mul(hn::Set(df, 0.5f), hn::Mul(r, r));
   const VF lin = hn::Mul(vc, hn::NegMulAdd(hn::Set(df, 0.5f), vc, a));
   const VF wi = hn::IfThenElseZero(inside, w);
-  cost = hn::MulAdd(wi, hn::IfThenElse(hn::Le(a, vc), quad, lin), cost);
-  weight = hn::Add(weight, wi);
-  sq = hn::MulAdd(wi, hn::Mul(r, r), sq);
+  Accumulate(cost, wi, hn::IfThenElse(hn::Le(a, vc), quad, lin));
+  hn::Store(hn::Add(hn::Load(df, weight), wi), df, weight);
+  Accumulate(sq, wi, hn::Mul(r, r));
 }
 
 CostSums HuberCost(const Support& s, const PlaneF& frame, const AffineF& m, float c) {
-  const DF df;
-  const std::size_t n = hn::Lanes(df);
   CostSums total;
-  VF cost = hn::Zero(df), weight = hn::Zero(df), sq = hn::Zero(df);
-  auto flush = [&total](VF& a, VF& b, VF& d) {
-    total.cost += Total(a);
-    total.weight += Total(b);
-    total.sq += Total(d);
-    a = b = d = hn::Zero(DF());
-  };
-  std::size_t i = 0, since_flush = 0;
-  for (; i + n <= s.n; i += n) {
-    HuberStep(frame, m, c, hn::LoadU(df, s.x + i), hn::LoadU(df, s.y + i), hn::LoadU(df, s.value + i),
-              hn::LoadU(df, s.weight + i), cost, weight, sq);
-    if (++since_flush == kFlushVectors) {
-      flush(cost, weight, sq);
-      since_flush = 0;
-    }
-  }
-  if (i < s.n) {
-    const Tail t(s, i);
-    HuberStep(frame, m, c, hn::Load(df, t.x), hn::Load(df, t.y), hn::Load(df, t.value), hn::Load(df, t.weight), cost,
-              weight, sq);
-  }
-  flush(cost, weight, sq);
+  HWY_ALIGN float partial[3 * kChunk] = {};  // cost, weight, sq
+  ForEachChunk(
+      s,
+      [&](VF x, VF y, VF value, VF w, std::size_t j) {
+        HuberStep(frame, m, c, x, y, value, w, partial + j, partial + kChunk + j, partial + 2 * kChunk + j);
+      },
+      [&]() {
+        total.cost += Flush(partial);
+        total.weight += Flush(partial + kChunk);
+        total.sq += Flush(partial + 2 * kChunk);
+      });
   return total;
-}
-
-// Adds w * a * b to the partial sum k (kept in memory, one vector per sum).
-HWY_INLINE void Accumulate(float* partial, int k, VF wa, VF b) {
-  const DF df;
-  float* acc = partial + k * hn::Lanes(df);
-  hn::Store(hn::MulAdd(wa, b, hn::Load(df, acc)), df, acc);
 }
 
 HWY_INLINE void NormalStep(const PlaneF& image, const PlaneF& gx, const PlaneF& gy, const AffineF& m, float c, VF x,
                            VF y, VF value, VF w, float* partial) {
+  // partial: this vector's lanes of the first sum; sum k's are k chunks further on.
   const DF df;
   VF qx, qy;
   Warp(m, x, y, &qx, &qy);
@@ -244,61 +270,46 @@ HWY_INLINE void NormalStep(const PlaneF& image, const PlaneF& gx, const PlaneF& 
   const VF j0 = hn::Mul(dx, x), j1 = hn::Mul(dx, y), j2 = hn::Mul(dy, x), j3 = hn::Mul(dy, y);
   const VF w0 = hn::Mul(wi, j0), w1 = hn::Mul(wi, j1), w2 = hn::Mul(wi, j2), w3 = hn::Mul(wi, j3);
   const VF w4 = hn::Mul(wi, dx), w5 = hn::Mul(wi, dy);
-  Accumulate(partial, 0, w0, j0);
-  Accumulate(partial, 1, w1, j0);
-  Accumulate(partial, 2, w1, j1);
-  Accumulate(partial, 3, w2, j0);
-  Accumulate(partial, 4, w2, j1);
-  Accumulate(partial, 5, w2, j2);
-  Accumulate(partial, 6, w3, j0);
-  Accumulate(partial, 7, w3, j1);
-  Accumulate(partial, 8, w3, j2);
-  Accumulate(partial, 9, w3, j3);
-  Accumulate(partial, 10, w4, j0);
-  Accumulate(partial, 11, w4, j1);
-  Accumulate(partial, 12, w4, j2);
-  Accumulate(partial, 13, w4, j3);
-  Accumulate(partial, 14, w4, dx);
-  Accumulate(partial, 15, w5, j0);
-  Accumulate(partial, 16, w5, j1);
-  Accumulate(partial, 17, w5, j2);
-  Accumulate(partial, 18, w5, j3);
-  Accumulate(partial, 19, w5, dx);
-  Accumulate(partial, 20, w5, dy);
-  Accumulate(partial, 21, w0, r);
-  Accumulate(partial, 22, w1, r);
-  Accumulate(partial, 23, w2, r);
-  Accumulate(partial, 24, w3, r);
-  Accumulate(partial, 25, w4, r);
-  Accumulate(partial, 26, w5, r);
+  Accumulate(partial + 0 * kChunk, w0, j0);
+  Accumulate(partial + 1 * kChunk, w1, j0);
+  Accumulate(partial + 2 * kChunk, w1, j1);
+  Accumulate(partial + 3 * kChunk, w2, j0);
+  Accumulate(partial + 4 * kChunk, w2, j1);
+  Accumulate(partial + 5 * kChunk, w2, j2);
+  Accumulate(partial + 6 * kChunk, w3, j0);
+  Accumulate(partial + 7 * kChunk, w3, j1);
+  Accumulate(partial + 8 * kChunk, w3, j2);
+  Accumulate(partial + 9 * kChunk, w3, j3);
+  Accumulate(partial + 10 * kChunk, w4, j0);
+  Accumulate(partial + 11 * kChunk, w4, j1);
+  Accumulate(partial + 12 * kChunk, w4, j2);
+  Accumulate(partial + 13 * kChunk, w4, j3);
+  Accumulate(partial + 14 * kChunk, w4, dx);
+  Accumulate(partial + 15 * kChunk, w5, j0);
+  Accumulate(partial + 16 * kChunk, w5, j1);
+  Accumulate(partial + 17 * kChunk, w5, j2);
+  Accumulate(partial + 18 * kChunk, w5, j3);
+  Accumulate(partial + 19 * kChunk, w5, dx);
+  Accumulate(partial + 20 * kChunk, w5, dy);
+  Accumulate(partial + 21 * kChunk, w0, r);
+  Accumulate(partial + 22 * kChunk, w1, r);
+  Accumulate(partial + 23 * kChunk, w2, r);
+  Accumulate(partial + 24 * kChunk, w3, r);
+  Accumulate(partial + 25 * kChunk, w4, r);
+  Accumulate(partial + 26 * kChunk, w5, r);
 }
 
 void GaussNewtonSums(const Support& s, const PlaneF& image, const PlaneF& gx, const PlaneF& gy, const AffineF& m,
                      float c, NormalEquations* out) {
-  const DF df;
-  const std::size_t n = hn::Lanes(df);
   *out = NormalEquations{};
-  HWY_ALIGN float partial[27 * kMaxLanes] = {};
-  auto flush = [&]() {
-    for (int k = 0; k < 21; ++k) out->h[k] += Total(hn::Load(df, partial + k * n));
-    for (int k = 0; k < 6; ++k) out->g[k] += Total(hn::Load(df, partial + (21 + k) * n));
-    std::fill(partial, partial + 27 * n, 0.0f);
-  };
-  std::size_t i = 0, since_flush = 0;
-  for (; i + n <= s.n; i += n) {
-    NormalStep(image, gx, gy, m, c, hn::LoadU(df, s.x + i), hn::LoadU(df, s.y + i), hn::LoadU(df, s.value + i),
-               hn::LoadU(df, s.weight + i), partial);
-    if (++since_flush == kFlushVectors) {
-      flush();
-      since_flush = 0;
-    }
-  }
-  if (i < s.n) {
-    const Tail t(s, i);
-    NormalStep(image, gx, gy, m, c, hn::Load(df, t.x), hn::Load(df, t.y), hn::Load(df, t.value), hn::Load(df, t.weight),
-               partial);
-  }
-  flush();
+  HWY_ALIGN float partial[27 * kChunk] = {};  // H's 21 entries, then g's 6
+  ForEachChunk(
+      s,
+      [&](VF x, VF y, VF value, VF w, std::size_t j) { NormalStep(image, gx, gy, m, c, x, y, value, w, partial + j); },
+      [&]() {
+        for (int k = 0; k < 21; ++k) out->h[k] += Flush(partial + k * kChunk);
+        for (int k = 0; k < 6; ++k) out->g[k] += Flush(partial + (21 + k) * kChunk);
+      });
 }
 
 // ------------------------------------------------------------------ mean field
@@ -307,7 +318,8 @@ void MeanFieldRow(const LabelPlanes& p, int y, float beta) {
   const DF df;
   const int n = static_cast<int>(hn::Lanes(df));
   const int w = p.width;
-  if (w < n + 2 || p.labels > kMaxLabels) {
+  // (A row too short for a chunk is the scalar code's on every target alike.)
+  if (w < static_cast<int>(kChunk) + 2 || p.labels > kMaxLabels) {
     for (int x = 0; x < w; ++x) scalar::mean_field_pixel(p, y, x, beta);
     return;
   }

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
 #include <utility>
@@ -243,6 +244,90 @@ TEST_P(WarpKernels, ResidualRowU8MatchesReference) {
             }
           }
       }
+}
+
+// ------------------------------------------------------------------ one result on every FMA target
+
+// What every kernel returns on one input set, as raw bits to compare.
+std::vector<std::uint64_t> KernelOutputs() {
+  std::vector<std::uint64_t> out;
+  const auto put = [&out](double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    out.push_back(bits);
+  };
+  const auto put_all = [&out](const std::vector<float>& v) {
+    for (float f : v) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &f, sizeof bits);
+      out.push_back(bits);
+    }
+  };
+  const Image image(53, 31, 3, 41), gx(53, 31, 3, 42), gy(53, 31, 3, 43);
+  for (std::size_t n : {1, 7, 16, 17, 100, 1023, 1025, 20001}) {
+    const Points p = MakePoints(n, 53, 31, 5 + static_cast<std::uint32_t>(n));
+    const CostSums c = huber_cost(p.support(0), image.plane, kMotion, 6.0f);
+    put(c.cost), put(c.weight), put(c.sq);
+    NormalEquations ne;
+    gauss_newton_sums(p.support(0), image.plane, gx.plane, gy.plane, kMotion, 6.0f, &ne);
+    for (double v : ne.h) put(v);
+    for (double v : ne.g) put(v);
+  }
+  const Image ref(60, 1, 0, 44);
+  for (int w : {17, 53}) {
+    std::vector<float> row(w, 0.25f);
+    gaussian_loglik_row(ref.plane.data, 5, w, image.plane, kMotion, -2.5f, 0.01f, -5.5f, row.data());
+    put_all(row);
+  }
+  for (int w : {9, 17, 18, 19, 40, 161}) {
+    const int labels = 3, h = 3;
+    std::mt19937 rng(w);
+    std::uniform_real_distribution<float> ll(-40.0f, 0.0f), q(0.0f, 1.0f);
+    std::vector<std::vector<float>> lls(labels), qs(labels), res(labels);
+    std::vector<const float*> llp, qp;
+    std::vector<float*> rp;
+    for (int k = 0; k < labels; ++k) {
+      for (int i = 0; i < w * h; ++i) lls[k].push_back(ll(rng)), qs[k].push_back(q(rng));
+      res[k].assign(w, 0.0f);
+      llp.push_back(lls[k].data());
+      qp.push_back(qs[k].data());
+      rp.push_back(res[k].data());
+    }
+    mean_field_row({llp.data(), qp.data(), rp.data(), labels, w, h, w}, 1, 1.2f);
+    for (const auto& r : res) put_all(r);
+  }
+  return out;
+}
+
+// The kernels' results must not depend on the CPU (a model learnt on an AVX2 host must
+// be the one an AVX-512 host or the ARM board learns): every target with fused
+// multiply-adds gives the same bits. (SSE4, SSSE3, EMU128 and scalar multiply and add
+// apart, and are held only to the reference.)
+TEST(WarpKernelsTargets, EveryFmaTargetGivesTheSameBits) {
+  std::int64_t non_fma = HWY_SSE4 | HWY_SSSE3 | HWY_EMU128 | HWY_SCALAR;
+#ifdef HWY_SSE2
+  non_fma |= HWY_SSE2;
+#endif
+  std::vector<std::uint64_t> first;
+  std::string first_name, compared;
+  for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) {
+    if (t & non_fma) continue;
+    hwy::SetSupportedTargetsForTest(t);
+    ASSERT_EQ(warp_kernels_target(), t);
+    const std::vector<std::uint64_t> out = KernelOutputs();
+    compared += std::string(" ") + hwy::TargetName(t);
+    if (first.empty()) {
+      first = out;
+      first_name = hwy::TargetName(t);
+      continue;
+    }
+    ASSERT_EQ(out.size(), first.size());
+    for (std::size_t i = 0; i < out.size(); ++i)
+      ASSERT_EQ(out[i], first[i]) << hwy::TargetName(t) << " vs " << first_name << " at output " << i;
+  }
+  hwy::SetSupportedTargetsForTest(0);
+  std::printf("[ targets  ] compared bit for bit:%s\n", compared.c_str());
+  RecordProperty("compared", compared);
 }
 
 // ------------------------------------------------------------------ the reference itself
