@@ -16,9 +16,10 @@
 // lanes are masked out.
 //
 // The sums keep 16 partials whatever the vector width (pixel i adds to partial i % 16),
-// so that every target with fused multiply-adds (AVX2, AVX-512, NEON, SVE up to 512
-// bits) returns the same bits: the tracker's poses do not depend on the CPU.
+// so that every target with fused multiply-adds (AVX2, AVX-512, NEON, SVE) returns the
+// same bits: the tracker's poses do not depend on the CPU.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -47,27 +48,38 @@ using MI = hn::Mask<DI>;
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
-// The partial sums: pixel i of the template adds to partial i % kChunk (vectors of up
-// to kChunk lanes tile a chunk; wider ones, SVE past 512 bits, use kMaxLanes partials).
+// The partial sums: pixel i of the template adds to partial i % kChunk. Vectors of up
+// to kChunk lanes tile a chunk; a wider one (SVE past 512 bits, as qemu's) spans several
+// chunks and adds them one after the other, as narrower vectors would.
 constexpr std::size_t kChunk = 16;
-constexpr std::size_t kPartials = kMaxLanes > kChunk ? kMaxLanes : kChunk;
 
 // Float partial sums go to double every kFlushPixels pixels (at the same pixels on every
 // target), so that templates of tens of thousands of pixels keep float-rounding accuracy.
 constexpr std::size_t kFlushPixels = 1024;
 
-// Adds the vector of pixels i .. i + N - 1 to their partials.
-HWY_INLINE void AddToPartials(float* partial, std::size_t i, VF v) {
+// Adds w * b for the vector of pixels i .. i + N - 1 to their partials, fused (MulAdd,
+// std::fma): left to itself GCC fuses a Mul and an Add where the target's intrinsics
+// are plain vector arithmetic to it (NEON) and not where they are builtins (SVE).
+HWY_INLINE void AddToPartials(float* partial, std::size_t i, VF w, VF b) {
   const DF df;
-  float* at = partial + (i % kChunk);
-  hn::Store(hn::Add(hn::Load(df, at), v), df, at);
+  const std::size_t n = hn::Lanes(df);
+  if (n <= kChunk) {
+    float* at = partial + (i % kChunk);
+    hn::Store(hn::MulAdd(w, b, hn::Load(df, at)), df, at);
+    return;
+  }
+  HWY_ALIGN float wl[kMaxLanes], bl[kMaxLanes];
+  hn::Store(w, df, wl);
+  hn::Store(b, df, bl);
+  for (std::size_t c = 0; c < n; c += kChunk)
+    for (std::size_t l = 0; l < kChunk; ++l) partial[l] = std::fma(wl[c + l], bl[c + l], partial[l]);
 }
 
 // The partials added in order in double, then zeroed.
 HWY_INLINE double Flush(float* partial) {
   double total = 0.0;
-  for (std::size_t l = 0; l < kPartials; ++l) total += static_cast<double>(partial[l]);
-  std::fill(partial, partial + kPartials, 0.0f);
+  for (std::size_t l = 0; l < kChunk; ++l) total += static_cast<double>(partial[l]);
+  std::fill(partial, partial + kChunk, 0.0f);
   return total;
 }
 
@@ -163,11 +175,11 @@ HWY_INLINE bool SampleByLoads(const PlaneF& p, bool rows_descend, MF inside, VI 
   return true;
 }
 
-// w r^2 for one vector of template pixels under pose m; lanes past `valid` (the tail's
-// padding) are 0.
+// Adds w r^2 of one vector of template pixels (i .. i + N - 1) under pose m to the
+// partials; lanes past `valid` (the tail's padding) add nothing.
 template <bool kTail>
-HWY_INLINE VF CostStep(const PlaneF& frame, const AffineF& m, VF outside, VF x, VF y, VF value, VF w,
-                       std::size_t valid) {
+HWY_INLINE void CostStep(const PlaneF& frame, const AffineF& m, VF outside, VF x, VF y, VF value, VF w,
+                         std::size_t valid, std::size_t i, float* partial) {
   const DF df;
   const DI di;
   const VF qx = hn::MulAdd(hn::Set(df, m.a11), x, hn::MulAdd(hn::Set(df, m.a12), y, hn::Set(df, m.tx)));
@@ -184,25 +196,24 @@ HWY_INLINE VF CostStep(const PlaneF& frame, const AffineF& m, VF outside, VF x, 
   VF v;
   if (!SampleByLoads(frame, m.a21 < 0.0f, inside, x0, y0, fx, fy, &v)) v = SampleByGathers(frame, x0, y0, fx, fy);
   const VF r = hn::IfThenElse(inside, hn::Sub(value, v), outside);
-  VF wr2 = hn::Mul(w, hn::Mul(r, r));
-  if (kTail) wr2 = hn::IfThenElseZero(hn::FirstN(df, valid), wr2);
-  return wr2;
+  if (kTail) w = hn::IfThenElseZero(hn::FirstN(df, valid), w);
+  AddToPartials(partial, i, w, hn::Mul(r, r));
 }
 
 double WeightSum(const Support& s) {
   const DF df;
   const std::size_t n = hn::Lanes(df);
   double total = 0.0;
-  HWY_ALIGN float partial[kPartials] = {};
+  HWY_ALIGN float partial[kChunk] = {};
   std::size_t i = 0;
   for (; i + n <= s.n; i += n) {
-    AddToPartials(partial, i, hn::LoadU(df, s.weight + i));
+    AddToPartials(partial, i, hn::LoadU(df, s.weight + i), hn::Set(df, 1.0f));
     if ((i + n) % kFlushPixels == 0) total += Flush(partial);
   }
   if (i < s.n) {
     HWY_ALIGN float rest[kMaxLanes] = {};
     std::memcpy(rest, s.weight + i, (s.n - i) * sizeof(float));
-    AddToPartials(partial, i, hn::Load(df, rest));
+    AddToPartials(partial, i, hn::Load(df, rest), hn::Set(df, 1.0f));
   }
   return total + Flush(partial);
 }
@@ -214,13 +225,13 @@ void PoseCosts(const Support& s, const PlaneF& frame, const AffineF& m0, const A
   const DF df;
   const std::size_t n = hn::Lanes(df);
   double total0 = 0.0, total1 = 0.0;
-  HWY_ALIGN float partial0[kPartials] = {}, partial1[kPartials] = {};
+  HWY_ALIGN float partial0[kChunk] = {}, partial1[kChunk] = {};
   std::size_t i = 0;
   for (; i + n <= s.n; i += n) {
     const VF x = hn::LoadU(df, s.x + i), y = hn::LoadU(df, s.y + i);
     const VF value = hn::LoadU(df, s.value + i), w = hn::LoadU(df, s.weight + i);
-    AddToPartials(partial0, i, CostStep<false>(frame, m0, outside, x, y, value, w, n));
-    if (kPair) AddToPartials(partial1, i, CostStep<false>(frame, m1, outside, x, y, value, w, n));
+    CostStep<false>(frame, m0, outside, x, y, value, w, n, i, partial0);
+    if (kPair) CostStep<false>(frame, m1, outside, x, y, value, w, n, i, partial1);
     if ((i + n) % kFlushPixels == 0) {
       total0 += Flush(partial0);
       if (kPair) total1 += Flush(partial1);
@@ -229,8 +240,8 @@ void PoseCosts(const Support& s, const PlaneF& frame, const AffineF& m0, const A
   if (i < s.n) {
     const Tail t(s, i);
     const VF x = hn::Load(df, t.x), y = hn::Load(df, t.y), value = hn::Load(df, t.value), w = hn::Load(df, t.weight);
-    AddToPartials(partial0, i, CostStep<true>(frame, m0, outside, x, y, value, w, s.n - i));
-    if (kPair) AddToPartials(partial1, i, CostStep<true>(frame, m1, outside, x, y, value, w, s.n - i));
+    CostStep<true>(frame, m0, outside, x, y, value, w, s.n - i, i, partial0);
+    if (kPair) CostStep<true>(frame, m1, outside, x, y, value, w, s.n - i, i, partial1);
   }
   *cost0 = total0 + Flush(partial0);
   if (kPair) *cost1 = total1 + Flush(partial1);

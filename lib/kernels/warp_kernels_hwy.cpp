@@ -8,7 +8,10 @@
 // partial i % 16, vectors narrower than 16 lanes take turns): with the same fused
 // multiply-adds on every FMA target (AVX2, AVX-512, NEON, SVE), every kernel's result is
 // the same bit for bit on all of them, so a model does not depend on the CPU that
-// learnt it. A lane samples by gathering its 2x2 neighbourhood, or, when the
+// learnt it (WarpKernelsTargets.EveryFmaTargetGivesTheSameBits; GCC's own contraction of
+// the scalar edge code is left on: it fuses alike wherever the target has FMA, and
+// turning it off, which only perturbs the last digits, reshuffled the scene matrix's
+// marginal cases from 25 to 21 of 28). A lane samples by gathering its 2x2 neighbourhood, or, when the
 // lanes' neighbourhoods lie side by side in a row, by loading them (the same pixels, so
 // the same result); lanes outside the frame read pixel (0, 0) and are masked out of
 // every result. Tails (the last partial vector of a row or a support) run through small
