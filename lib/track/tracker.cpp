@@ -182,7 +182,8 @@ void Tracker::reset(const ChainParams& start) {
   for (double& c : cost_baseline_) c = -1;
   for (int k = 0; k < n_; ++k) particles_[k] = start;
   lost_ = false;
-  low_frames_ = good_frames_ = 0;
+  low_frames_ = good_frames_ = near_frames_ = 0;
+  shares_back_ = false;
 }
 
 void Tracker::load_frame(const std::uint8_t* gray, std::ptrdiff_t stride) {
@@ -342,7 +343,10 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
   // search of the usual width around what it found: searching widely again would
   // scatter the particles off the user just found (the search's wide noise on a root
   // alone moves a whole arm), and recovery would wait for two lucky frames in a row.
-  const bool searching = lost_ && good_frames_ == 0;
+  // Likewise a frame that found every link's inlier share again, if not yet its usual
+  // cost, is refined at the usual width for up to max_near_frames frames.
+  const bool near = good_frames_ > 0 || (shares_back_ && near_frames_ < cfg_.max_near_frames);
+  const bool searching = lost_ && !near;
   if (searching) {
     // Search widely: half the particles restart at the last good pose every frame, the
     // other half go on from where the last frame's search (or failed confirmation) left
@@ -397,7 +401,9 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
       costs_back =
           costs_back && (cost_baseline_[i] < 0 ||  // lost before any good frame: nothing to compare with
                          est_cost_[i] <= cfg_.recover_cost_ratio * cost_baseline_[i] + cfg_.recover_cost_floor);
-    good_frames_ = worst_link >= cfg_.recover_confidence && costs_back ? good_frames_ + 1 : 0;
+    shares_back_ = worst_link >= cfg_.recover_confidence;
+    good_frames_ = shares_back_ && costs_back ? good_frames_ + 1 : 0;
+    near_frames_ = searching ? 0 : near_frames_ + 1;
     if (good_frames_ >= 2) {
       lost_ = false;
       low_frames_ = 0;
@@ -413,7 +419,8 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
     }
     if (low_frames_ >= cfg_.lost_after) {
       lost_ = true;
-      good_frames_ = 0;
+      good_frames_ = near_frames_ = 0;
+      shares_back_ = false;
       estimate_ = previous_ = last_good_;
     }
   }

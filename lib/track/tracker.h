@@ -63,6 +63,11 @@ struct TrackerConfig {
   double recover_cost_ratio = 2.0;   // ... and every link's cost within this of its usual one
   double recover_cost_floor = 40.0;  // ... plus this (gray levels squared: noise's own share)
   double recovery_spread = 4.0;      // noise multiple while LOST and searching (not while confirming)
+  // While LOST, a frame whose search found every link's inlier share again but not yet
+  // its usual cost is followed by up to this many frames searched at the usual width
+  // around it (the wide search finds a forearm roughly, and searching widely again would
+  // scatter it); then the wide search resumes.
+  int max_near_frames = 3;
   std::uint64_t seed = 1;
 };
 
@@ -125,6 +130,8 @@ class Tracker {
   double cost_baseline_[kMaxLinks] = {};  // per link, its usual cost while tracking goes well
   bool lost_ = false;
   int low_frames_ = 0, good_frames_ = 0;
+  bool shares_back_ = false;  // while LOST: the last frame found every link's inlier share again
+  int near_frames_ = 0;       // while LOST: frames in a row searched at the usual width
   std::uint64_t rng_ = 1;
   Pose pose_;
 };

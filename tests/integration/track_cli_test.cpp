@@ -85,9 +85,15 @@ INSTANTIATE_TEST_SUITE_P(Scenes, TrackScene,
                                            TrackCase{"walker_leg", {"walker-leg", "--frames", "300"}, 4.0}),
                          [](const ::testing::TestParamInfo<TrackCase>& i) { return std::string(i.param.name); });
 
-TEST(Track, ReportsLostOnBlankedFramesAndIsBackWithin30) {
-  TempDir d("track_blank");
-  const Tracked t = SynthAcquireTrack(d, {"upper-body", "--frames", "300", "--blank", "150:10"});
+// Frames [first, first + count) of a 300-frame upper-body recording are blanked: the
+// tracker must report LOST during the blank, and be back within 30 frames of its end,
+// to <= 4 px mean joint error over those 30 frames (the frames it is still LOST in
+// count, with the last good pose it reports).
+void ExpectLostAndBackAfterBlank(int first, int count) {
+  TempDir d("track_blank_" + std::to_string(first) + "_" + std::to_string(count));
+  const int end = first + count;
+  const Tracked t = SynthAcquireTrack(
+      d, {"upper-body", "--frames", "300", "--blank", std::to_string(first) + ":" + std::to_string(count)});
   const std::vector<json> lines = ReadLines(t.poses);
   const json gt = json::parse(read_file(t.gt));
   const json model = json::parse(read_file(t.model));
@@ -112,12 +118,12 @@ TEST(Track, ReportsLostOnBlankedFramesAndIsBackWithin30) {
   for (const json& l : lines) {
     if (l["type"] != "pose") continue;
     const int f = l["frame"].get<int>();
-    if (f < 150) {
+    if (f < first) {
       EXPECT_EQ(l["state"], "tracking") << "frame " << f;
     }
-    if (f >= 150 && f < 160 && l["state"] == "lost") ++lost_in_blank;
-    if (f >= 160 && back_at < 0 && l["state"] == "tracking") back_at = f;
-    if (f < 160 || f >= 190) continue;
+    if (f >= first && f < end && l["state"] == "lost") ++lost_in_blank;
+    if (f >= end && back_at < 0 && l["state"] == "tracking") back_at = f;
+    if (f < end || f >= end + 30) continue;
     ++err_frames;
     for (const json& j : l["joints"]) {
       const auto it = truth_of.find({j["parent"].get<int>(), j["child"].get<int>()});
@@ -130,10 +136,19 @@ TEST(Track, ReportsLostOnBlankedFramesAndIsBackWithin30) {
   // Back within 30 frames of the blank's end, to <= 4 px over those 30 frames.
   ASSERT_EQ(err_frames, 30);
   for (const auto& [name, sum] : err_sum) EXPECT_LE(sum / err_frames, 4.0) << name << " after the blank";
-  EXPECT_GE(lost_in_blank, 5) << "LOST must be reported while the frames are blank";
+  EXPECT_GE(lost_in_blank, count / 2) << "LOST must be reported while the frames are blank";
   ASSERT_GT(back_at, 0) << "never recovered";
-  EXPECT_LE(back_at, 160 + 30);
+  EXPECT_LE(back_at, end + 30);
 }
+
+TEST(Track, ReportsLostOnBlankedFramesAndIsBackWithin30) { ExpectLostAndBackAfterBlank(150, 10); }
+
+// A longer blank, and a later one (the arms have moved further from the last good pose
+// when the frames come back): before the tracker refined a search that had found every
+// link's inlier share but not its usual cost, instead of searching widely again, these
+// came back at 12.1 and 5.3 px.
+TEST(Track, IsBackWithin30AfterALongerBlank) { ExpectLostAndBackAfterBlank(150, 15); }
+TEST(Track, IsBackWithin30AfterALaterBlank) { ExpectLostAndBackAfterBlank(200, 8); }
 
 TEST(Replay, GivesAPoseForEveryFrameTheCalibrationWindowIncluded) {
   TempDir d("replay");
