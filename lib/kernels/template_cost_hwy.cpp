@@ -17,7 +17,7 @@
 //
 // The sums keep 16 partials whatever the vector width (pixel i adds to partial i % 16),
 // so that every target with fused multiply-adds (AVX2, AVX-512, NEON, SVE) returns the
-// same bits: the tracker's poses do not depend on the CPU.
+// same bits: one binary's poses do not depend on which of those targets the CPU has.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>

@@ -15,7 +15,9 @@
 // target (tests/unit/kernels). They agree to float rounding, not bit for bit: the SIMD
 // code fuses multiply-adds and sums in another order. Among themselves the targets with
 // fused multiply-adds (AVX2, AVX-512, NEON, SVE) agree bit for bit: the sums keep 16
-// partials whatever the vector width, so the model learnt does not depend on the CPU.
+// partials whatever the vector width, so the model a binary learns does not depend on
+// which of those targets the CPU has (an x86 and an arm64 build may still differ: the
+// scalar code around the kernels is compiled for each architecture's baseline).
 //
 // Bilinear sampling is the one of registration.h: a point samples when it lies in
 // [0, w-1] x [0, h-1] and reads the 2x2 pixels whose top-left is (min(floor x, w-2),

@@ -6,18 +6,22 @@
 // Lanes are pixels. Every target runs at most 16 lanes (kChunk), and the sums over a
 // support are kept in 16 partial sums whatever the target's width (pixel i goes to
 // partial i % 16, vectors narrower than 16 lanes take turns): with the same fused
-// multiply-adds on every FMA target (AVX2, AVX-512, NEON, SVE), every kernel's result is
-// the same bit for bit on all of them, so a model does not depend on the CPU that
-// learnt it (WarpKernelsTargets.EveryFmaTargetGivesTheSameBits; GCC's own contraction of
-// the scalar edge code is left on: it fuses alike wherever the target has FMA, and
-// turning it off, which only perturbs the last digits, reshuffled the scene matrix's
-// marginal cases from 25 to 21 of 28). A lane samples by gathering its 2x2 neighbourhood, or, when the
+// multiply-adds on every FMA target (AVX2, AVX-512; NEON, SVE), every kernel's result is
+// the same bit for bit on all of them, so the model one binary learns does not depend on
+// which of them the CPU has (WarpKernelsTargets.EveryFmaTargetGivesTheSameBits). (An x86
+// and an arm64 build can still differ: the scalar code around the kernels is compiled
+// for each architecture's baseline, and GCC fuses its multiply-adds only on arm64.)
+// GCC's contraction stays on in this file, where it can fuse only the rows' constant
+// terms (cx, cy: a12 y + tx), alike on every FMA target; turning it off, which only
+// perturbs last digits, reshuffled the scene matrix's marginal cases from 25 to 21 of 28.
+// A lane samples by gathering its 2x2 neighbourhood, or, when the
 // lanes' neighbourhoods lie side by side in a row, by loading them (the same pixels, so
 // the same result); lanes outside the frame read pixel (0, 0) and are masked out of
-// every result. Tails (the last partial vector of a row or a support) run through small
-// stack buffers padded with harmless values (weight 0), so no load or store touches
-// memory past the caller's arrays; mean_field_row's first and last pixel of a row use
-// the scalar pixel code.
+// every result. A support's last partial chunk and a row's last partial vector in the
+// E-step run through small stack buffers padded with harmless values (weight 0), so no
+// load or store touches memory past the caller's arrays. The scalar pixel code does the
+// residual maps' row tail (its explicit std::fma is the vector lanes' arithmetic) and
+// mean_field_row's first and last pixel of a row (scalar on every target).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>

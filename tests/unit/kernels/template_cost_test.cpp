@@ -106,6 +106,9 @@ double Rel(double a, double b) { return std::fabs(a - b) / std::max(1.0, std::ma
 
 std::int64_t UnfusedTargets() {
   std::int64_t unfused = HWY_SSSE3 | HWY_SSE4 | HWY_EMU128 | HWY_SCALAR | HWY_WASM | HWY_WASM_EMU256;
+#ifdef HWY_SSE2  // a target of Highway 1.1 and later
+  unfused |= HWY_SSE2;
+#endif
 #if HWY_ARCH_ARM_V7
   unfused |= HWY_NEON;
 #endif
@@ -276,7 +279,7 @@ TEST(TemplateCostReference, WeightsAreRespected) {
   EXPECT_FLOAT_EQ(out, (3.0f * 1.0f + 1.0f * 9.0f) / 4.0f);
 }
 
-// The tracker's costs must not depend on the CPU: every target with fused multiply-adds
+// The tracker's costs must not depend on which SIMD target runs: every target with fused multiply-adds
 // returns the same bits (the sums keep 16 partials whatever the width), on grid and
 // scattered templates with tails of every length.
 TEST(TemplateCostTargets, EveryFmaTargetGivesTheSameBits) {

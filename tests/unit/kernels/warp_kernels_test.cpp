@@ -299,10 +299,11 @@ std::vector<std::uint64_t> KernelOutputs() {
   return out;
 }
 
-// The kernels' results must not depend on the CPU (a model learnt on an AVX2 host must
-// be the one an AVX-512 host or the ARM board learns): every target with fused
-// multiply-adds gives the same bits. (SSE4, SSSE3, EMU128 and scalar multiply and add
-// apart, and are held only to the reference.)
+// The kernels' results must not depend on which SIMD target runs (a model an x86 build
+// learns on an AVX2 host must be the one it learns on an AVX-512 host, and an arm64
+// build's on NEON the one on SVE): every target with fused multiply-adds gives the
+// same bits. (SSE4, SSSE3, EMU128 and scalar multiply and add apart, and are held only
+// to the reference.)
 TEST(WarpKernelsTargets, EveryFmaTargetGivesTheSameBits) {
   std::int64_t non_fma = HWY_SSE4 | HWY_SSSE3 | HWY_EMU128 | HWY_SCALAR;
 #ifdef HWY_SSE2
