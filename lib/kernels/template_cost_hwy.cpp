@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "kernels/partial_sums.h"
 #include "kernels/template_cost.h"
 
 #undef HWY_TARGET_INCLUDE
@@ -48,10 +49,10 @@ using MI = hn::Mask<DI>;
 
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
 
-// The partial sums: pixel i of the template adds to partial i % kChunk. Vectors of up
-// to kChunk lanes tile a chunk; a wider one (SVE past 512 bits, as qemu's) spans several
-// chunks and adds them one after the other, as narrower vectors would.
-constexpr std::size_t kChunk = 16;
+// The partial sums (partial_sums.h): pixel i of the template adds to partial i % kChunk.
+// Vectors of up to kChunk lanes tile a chunk; a wider one (SVE past 512 bits, as qemu's)
+// spans several chunks and adds them one after the other, as narrower vectors would.
+constexpr std::size_t kChunk = kPartialSums;
 
 // Float partial sums go to double every kFlushPixels pixels (at the same pixels on every
 // target), so that templates of tens of thousands of pixels keep float-rounding accuracy.
@@ -73,14 +74,6 @@ HWY_INLINE void AddToPartials(float* partial, std::size_t i, VF w, VF b) {
   hn::Store(b, df, bl);
   for (std::size_t c = 0; c < n; c += kChunk)
     for (std::size_t l = 0; l < kChunk; ++l) partial[l] = std::fma(wl[c + l], bl[c + l], partial[l]);
-}
-
-// The partials added in order in double, then zeroed.
-HWY_INLINE double Flush(float* partial) {
-  double total = 0.0;
-  for (std::size_t l = 0; l < kChunk; ++l) total += static_cast<double>(partial[l]);
-  std::fill(partial, partial + kChunk, 0.0f);
-  return total;
 }
 
 // The template's last partial vector, zero-padded (the padding lanes are masked out).
@@ -208,14 +201,14 @@ double WeightSum(const Support& s) {
   std::size_t i = 0;
   for (; i + n <= s.n; i += n) {
     AddToPartials(partial, i, hn::LoadU(df, s.weight + i), hn::Set(df, 1.0f));
-    if ((i + n) % kFlushPixels == 0) total += Flush(partial);
+    if ((i + n) % kFlushPixels == 0) total += flush_partial_sums(partial);
   }
   if (i < s.n) {
     HWY_ALIGN float rest[kMaxLanes] = {};
     std::memcpy(rest, s.weight + i, (s.n - i) * sizeof(float));
     AddToPartials(partial, i, hn::Load(df, rest), hn::Set(df, 1.0f));
   }
-  return total + Flush(partial);
+  return total + flush_partial_sums(partial);
 }
 
 // The cost sums of pose m0 and, when kPair, of m1 too, in one pass over the template.
@@ -233,8 +226,8 @@ void PoseCosts(const Support& s, const PlaneF& frame, const AffineF& m0, const A
     CostStep<false>(frame, m0, outside, x, y, value, w, n, i, partial0);
     if (kPair) CostStep<false>(frame, m1, outside, x, y, value, w, n, i, partial1);
     if ((i + n) % kFlushPixels == 0) {
-      total0 += Flush(partial0);
-      if (kPair) total1 += Flush(partial1);
+      total0 += flush_partial_sums(partial0);
+      if (kPair) total1 += flush_partial_sums(partial1);
     }
   }
   if (i < s.n) {
@@ -243,8 +236,8 @@ void PoseCosts(const Support& s, const PlaneF& frame, const AffineF& m0, const A
     CostStep<true>(frame, m0, outside, x, y, value, w, s.n - i, i, partial0);
     if (kPair) CostStep<true>(frame, m1, outside, x, y, value, w, s.n - i, i, partial1);
   }
-  *cost0 = total0 + Flush(partial0);
-  if (kPair) *cost1 = total1 + Flush(partial1);
+  *cost0 = total0 + flush_partial_sums(partial0);
+  if (kPair) *cost1 = total1 + flush_partial_sums(partial1);
 }
 
 void TemplateCosts(const Support& tmpl, const PlaneF& frame, const AffineF* poses, std::size_t count,

@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "kernels/partial_sums.h"
 #include "kernels/warp_kernels.h"
 #include "kernels/warp_kernels_scalar.h"
 
@@ -45,9 +46,8 @@ namespace {
 
 namespace hn = hwy::HWY_NAMESPACE;
 
-// The sums' fixed width: the lanes of one chunk of support pixels (a power of two, so
-// that every target's vectors, themselves powers of two, tile it).
-constexpr std::size_t kChunk = 16;
+// The sums' fixed width (partial_sums.h): the lanes of one chunk of support pixels.
+constexpr std::size_t kChunk = kPartialSums;
 using DF = hn::CappedTag<float, kChunk>;
 using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
@@ -171,14 +171,6 @@ struct Tail {
 // their precision over supports of many thousand pixels.
 constexpr std::size_t kFlushChunks = 64;
 
-// The kChunk partial sums at `partial`, added in lane order in double, then zeroed.
-HWY_INLINE double Flush(float* partial) {
-  double total = 0.0;
-  for (std::size_t l = 0; l < kChunk; ++l) total += static_cast<double>(partial[l]);
-  std::fill(partial, partial + kChunk, 0.0f);
-  return total;
-}
-
 // Adds w * a * b to the partial sums at `acc` (a vector's lanes of one sum).
 HWY_INLINE void Accumulate(float* acc, VF wa, VF b) {
   const DF df;
@@ -246,9 +238,9 @@ CostSums HuberCost(const Support& s, const PlaneF& frame, const AffineF& m, floa
         HuberStep(frame, m, c, x, y, value, w, partial + j, partial + kChunk + j, partial + 2 * kChunk + j);
       },
       [&]() {
-        total.cost += Flush(partial);
-        total.weight += Flush(partial + kChunk);
-        total.sq += Flush(partial + 2 * kChunk);
+        total.cost += flush_partial_sums(partial);
+        total.weight += flush_partial_sums(partial + kChunk);
+        total.sq += flush_partial_sums(partial + 2 * kChunk);
       });
   return total;
 }
@@ -314,8 +306,8 @@ void GaussNewtonSums(const Support& s, const PlaneF& image, const PlaneF& gx, co
       s,
       [&](VF x, VF y, VF value, VF w, std::size_t j) { NormalStep(image, gx, gy, m, c, x, y, value, w, partial + j); },
       [&]() {
-        for (int k = 0; k < 21; ++k) out->h[k] += Flush(partial + k * kChunk);
-        for (int k = 0; k < 6; ++k) out->g[k] += Flush(partial + (21 + k) * kChunk);
+        for (int k = 0; k < 21; ++k) out->h[k] += flush_partial_sums(partial + k * kChunk);
+        for (int k = 0; k < 6; ++k) out->g[k] += flush_partial_sums(partial + (21 + k) * kChunk);
       });
 }
 

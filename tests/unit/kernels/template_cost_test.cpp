@@ -14,11 +14,12 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
 #include <random>
 #include <string>
 #include <vector>
+
+#include "../expect_targets.h"
 
 namespace mn::kernels {
 namespace {
@@ -104,23 +105,12 @@ std::vector<AffineF> Poses(int w, int h, float size, std::uint32_t seed) {
 
 double Rel(double a, double b) { return std::fabs(a - b) / std::max(1.0, std::max(std::fabs(a), std::fabs(b))); }
 
-std::int64_t UnfusedTargets() {
-  std::int64_t unfused = HWY_SSSE3 | HWY_SSE4 | HWY_EMU128 | HWY_SCALAR | HWY_WASM | HWY_WASM_EMU256;
-#ifdef HWY_SSE2  // a target of Highway 1.1 and later
-  unfused |= HWY_SSE2;
-#endif
-#if HWY_ARCH_ARM_V7
-  unfused |= HWY_NEON;
-#endif
-  return unfused;
-}
-
 // How close to the reference a target must come. Where the target fuses multiply-adds it
 // computes exactly the reference's sample points and values, and only the order of the
 // sums differs. Targets without fused multiply-adds round the warp and the interpolation
 // twice where the reference rounds once, which moves each sample point by an ulp or so:
 // averaged away over a large template, but a few-pixel one's cost moves by a few 1e-5.
-double Tolerance(std::int64_t target) { return (target & UnfusedTargets()) != 0 ? 1e-4 : 1e-5; }
+double Tolerance(std::int64_t target) { return (target & mn::test::unfused_targets()) != 0 ? 1e-4 : 1e-5; }
 
 // Both versions on every pose; a sentinel after the outputs checks nothing is written past them.
 void ExpectMatchesReference(const Support& s, const PlaneF& frame, const std::vector<AffineF>& poses,
@@ -288,35 +278,20 @@ TEST(TemplateCostTargets, EveryFmaTargetGivesTheSameBits) {
   for (std::size_t n : {1, 7, 16, 17, 1023, 1025, 4097}) templates.push_back(GridTemplate(n, 40, 5));
   templates.push_back(ScatteredTemplate(20001, 30.0f, 6));
   const std::vector<AffineF> poses = Poses(97, 61, 40.0f, 17);
-  std::vector<float> first;
-  std::string first_name, compared;
-  for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) {
-    if (t & UnfusedTargets()) continue;
-    hwy::SetSupportedTargetsForTest(t);
-    ASSERT_EQ(template_cost_target(), t);
-    std::vector<float> out;
+  mn::test::expect_same_bits_on_fma_targets([&](std::int64_t target) {
+    EXPECT_EQ(template_cost_target(), target);
+    std::vector<std::uint64_t> bits;
     for (const Template& tmpl : templates) {
       std::vector<float> costs(poses.size());
       template_costs(tmpl.support(), frame.plane, poses.data(), poses.size(), 90.0f, costs.data());
-      out.insert(out.end(), costs.begin(), costs.end());
+      for (float c : costs) {
+        std::uint32_t b;
+        std::memcpy(&b, &c, sizeof b);
+        bits.push_back(b);
+      }
     }
-    compared += std::string(" ") + hwy::TargetName(t);
-    if (first.empty()) {
-      first = out;
-      first_name = hwy::TargetName(t);
-      continue;
-    }
-    for (std::size_t i = 0; i < out.size(); ++i) {
-      std::uint32_t a, b;
-      std::memcpy(&a, &out[i], sizeof a);
-      std::memcpy(&b, &first[i], sizeof b);
-      ASSERT_EQ(a, b) << hwy::TargetName(t) << " vs " << first_name << " at cost " << i << ": " << out[i] << " vs "
-                      << first[i];
-    }
-  }
-  hwy::SetSupportedTargetsForTest(0);
-  std::printf("[ targets  ] compared bit for bit:%s\n", compared.c_str());
-  RecordProperty("compared", compared);
+    return bits;
+  });
 }
 
 }  // namespace

@@ -302,33 +302,13 @@ std::vector<std::uint64_t> KernelOutputs() {
 // The kernels' results must not depend on which SIMD target runs (a model an x86 build
 // learns on an AVX2 host must be the one it learns on an AVX-512 host, and an arm64
 // build's on NEON the one on SVE): every target with fused multiply-adds gives the
-// same bits. (SSE4, SSSE3, EMU128 and scalar multiply and add apart, and are held only
-// to the reference.)
+// same bits. (The targets without, mn::test::unfused_targets, are held only to the
+// reference.)
 TEST(WarpKernelsTargets, EveryFmaTargetGivesTheSameBits) {
-  std::int64_t non_fma = HWY_SSE4 | HWY_SSSE3 | HWY_EMU128 | HWY_SCALAR;
-#ifdef HWY_SSE2
-  non_fma |= HWY_SSE2;
-#endif
-  std::vector<std::uint64_t> first;
-  std::string first_name, compared;
-  for (std::int64_t t : hwy::SupportedAndGeneratedTargets()) {
-    if (t & non_fma) continue;
-    hwy::SetSupportedTargetsForTest(t);
-    ASSERT_EQ(warp_kernels_target(), t);
-    const std::vector<std::uint64_t> out = KernelOutputs();
-    compared += std::string(" ") + hwy::TargetName(t);
-    if (first.empty()) {
-      first = out;
-      first_name = hwy::TargetName(t);
-      continue;
-    }
-    ASSERT_EQ(out.size(), first.size());
-    for (std::size_t i = 0; i < out.size(); ++i)
-      ASSERT_EQ(out[i], first[i]) << hwy::TargetName(t) << " vs " << first_name << " at output " << i;
-  }
-  hwy::SetSupportedTargetsForTest(0);
-  std::printf("[ targets  ] compared bit for bit:%s\n", compared.c_str());
-  RecordProperty("compared", compared);
+  mn::test::expect_same_bits_on_fma_targets([](std::int64_t target) {
+    EXPECT_EQ(warp_kernels_target(), target);
+    return KernelOutputs();
+  });
 }
 
 // ------------------------------------------------------------------ the reference itself
