@@ -494,21 +494,29 @@ double BaselineFps(const TempDir& dir) {
 }
 
 // The machine is noisy (2 cores, shared with other jobs: one run's fps moves by 10-20%),
-// so each side is the best of its runs, which estimates its rate on a quiet machine:
-// runs interleaved (a burst of load hits both sides alike), at least 2 of each, and more,
-// up to 5, only while the two are not yet within 10%. (3 rounds were not always enough
-// here: one lucky baseline before a burst of load outran every later run.)
+// so the runs are interleaved in rounds (a run without clients, then one with them) and
+// each round gives a ratio: a burst of load that spans a round hits both of its runs
+// alike. The verdict is the median ratio of at least 3 rounds, and more, up to 5, only
+// while the median is not yet within 10%. (Comparing the best run of each side was not
+// robust: one lucky run without clients, before a burst of load, outran every later run
+// of both sides, 90.9 fps against 74-77, and failed a CI run whose other rounds were
+// within 4%.) A stalled client that held the loop up would lower every round's ratio.
 void ExpectFpsWithin10Percent(const TempDir& dir, const std::function<double()>& loaded_run) {
-  double base = 0, loaded = 0;
+  std::vector<double> ratios;
+  double median = 0;
   for (int round = 0; round < 5; ++round) {
     const double b = BaselineFps(dir), l = loaded_run();
-    std::printf("round %d: %.1f fps without clients, %.1f fps with them\n", round + 1, b, l);
-    base = std::max(base, b);
-    loaded = std::max(loaded, l);
-    if (round >= 1 && loaded >= 0.9 * base) break;
+    ratios.push_back(b > 0 ? l / b : 0.0);
+    std::printf("round %d: %.1f fps without clients, %.1f fps with them (%.1f%%)\n", round + 1, b, l,
+                100.0 * ratios.back());
+    std::vector<double> sorted = ratios;
+    std::sort(sorted.begin(), sorted.end());
+    const std::size_t n = sorted.size();
+    median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+    if (n >= 3 && median >= 0.9) break;
   }
-  std::printf("best: %.1f fps without clients, %.1f fps with them (%.1f%%)\n", base, loaded, 100.0 * loaded / base);
-  EXPECT_GE(loaded, 0.9 * base) << "the clients slowed the frame loop by more than 10%";
+  std::printf("median of %zu rounds: the clients' runs at %.1f%% of the runs without\n", ratios.size(), 100.0 * median);
+  EXPECT_GE(median, 0.9) << "the clients slowed the frame loop by more than 10%";
 }
 
 bool HasPose(const Client::Lines& lines, bool) { return CountType(lines, "pose") > 0; }
