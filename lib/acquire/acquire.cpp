@@ -382,11 +382,13 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   }
   r.candidates = all_joint_candidates(motions, shapes, o.joint);
   if (o.similarity_joints) {
-    // The same supports under the 4-parameter model, started from the affine motions;
-    // per pair the better-coinciding motions decide. Neither model wins everywhere on
-    // the scene matrix: affine holds the shin of a receding walker and the noisy
-    // sleeves, similarity the plain upper arms whose shoulders affine misses.
-    std::vector<Link> similar = r.links;
+    // The supports' insides (their rims mix in what lay beside them) under the
+    // 4-parameter model, started from the affine motions; per pair the more confident
+    // candidate decides. Neither wins everywhere on the scene matrix: affine on the whole
+    // supports holds the shin of a receding walker and the noisy sleeves, similarity on
+    // the insides puts most joints within 0.1 px. Either alone for every pair (or the
+    // affine motions on the insides as well) lost joints on 6 of 28 cases.
+    std::vector<Link> similar = inset_supports(r.links, o.joint_support_inset_px, min_area);
     LinkMotionOptions so = o.link_motion;
     so.registration.model = MotionModel::kSimilarity;
     estimate_link_motions(w, ref, motions, so, &similar);

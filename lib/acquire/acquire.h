@@ -61,6 +61,12 @@ struct AcquireOptions {
   // confident of the two kept (registration.h, MotionModel: a plain limb's affine
   // motion takes shear and stretch from the noise, which moves its joints).
   bool similarity_joints = true;
+  // The similarity motions are estimated on the supports less their rim of this many
+  // pixels (inset_supports: rim pixels mix a link with its neighbours). On the scene
+  // matrix it took upper-body seed 4 (clean) from 0.39 to 0.04 px mean joint error and
+  // noisy seed 4's left elbow from 2.98 to 0.75 px; 3 px was worse (same-sleeve seed 3
+  // 6.4 px), and 0 is the supports as they are.
+  int joint_support_inset_px = 2;
   TreeParams tree;
   /// Called with one line on each decision worth knowing when a result surprises
   /// (hypotheses, layer sizes, why a link was or was not split); may be empty.

@@ -45,6 +45,21 @@ std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv
   return links;
 }
 
+std::vector<Link> inset_supports(const std::vector<Link>& links, int inset_px, int min_area) {
+  std::vector<Link> out = links;
+  if (inset_px <= 0) return out;
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * inset_px + 1, 2 * inset_px + 1));
+  for (Link& l : out) {
+    if (l.mask.empty()) continue;
+    cv::Mat inside;
+    // Outside the image is not support: a limb cut by the frame edge loses its rim there too.
+    cv::erode(l.mask, inside, disc, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    const int kept = cv::countNonZero(inside);
+    if (kept >= min_area && 2 * kept >= cv::countNonZero(l.mask)) l.mask = inside;
+  }
+  return out;
+}
+
 int merge_rigid_links(const cv::Mat& ref_rgb, double tol_px, std::vector<Link>* links) {
   int merged = 0;
   for (std::size_t a = 0; a < links->size(); ++a)

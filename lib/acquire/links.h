@@ -31,6 +31,15 @@ void describe_link(const cv::Mat& ref_rgb, Link* l);
 /// outlier). The paper keeps each layer's largest component only (see links.cpp).
 std::vector<Link> extract_links(const cv::Mat& labels, int layer_count, const cv::Mat& ref_rgb, int min_area);
 
+/// The links with each support's rim of `inset_px` pixels taken off (an elliptical
+/// erosion), for estimating their motions from their insides alone. A rim pixel mixes
+/// the link with what lay beside it in the reference frame (background, or the other
+/// link at a joint), which moves differently, so registration on the whole support is
+/// pulled by a few tenths of a pixel; at a joint that turns little that moves the joint
+/// by pixels. A support with too little inside (less than half its pixels, or fewer
+/// than `min_area`) keeps its rim. Only the masks change; 0 returns the links as they are.
+std::vector<Link> inset_supports(const std::vector<Link>& links, int inset_px, int min_area);
+
 /// Links that moved as one rigid body over the whole window (the larger's motion
 /// carries the smaller's support within `tol_px` in every frame valid in both, and in at
 /// least half the frames) are one link: a flat head that EM gave its own layer, say.

@@ -134,7 +134,10 @@ INSTANTIATE_TEST_SUITE_P(
         SceneCase{"zoom_seed4", {"zoom", "--seed", "4"}, 2, 3.0, 0, false},
         SceneCase{"noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false},
         SceneCase{
-            "noisy_upper_body_seed3", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "3"}, 4, 2.5, 0, false}),
+            "noisy_upper_body_seed3", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "3"}, 4, 2.5, 0, false},
+        // The left elbow turns little here: 2.98 px with the supports' rims, 0.75 without.
+        SceneCase{
+            "noisy_upper_body_seed4", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "4"}, 4, 2.5, 0, false}),
     [](const ::testing::TestParamInfo<SceneCase>& i) { return std::string(i.param.name); });
 
 // The real recording of ../shared/data (NTU RGB+D sample A001, a person raising a cup,

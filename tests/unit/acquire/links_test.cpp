@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "moving_disc.h"
 
@@ -42,6 +43,29 @@ TEST(ExtractLinks, ALayerWithNothingLargeEnoughGivesNoLink) {
   const cv::Mat rgb(40, 40, CV_8UC3, cv::Scalar(0, 0, 0));
   EXPECT_TRUE(extract_links(labels, 1, rgb, 50).empty());
   EXPECT_EQ(extract_links(labels, 1, rgb, 30).size(), 1u);
+}
+
+TEST(InsetSupports, TakesTheRimOffAndKeepsWhatHasNoInside) {
+  cv::Mat block = cv::Mat::zeros(60, 80, CV_8U), bar = block.clone(), edge = block.clone();
+  block(cv::Rect(10, 10, 40, 20)).setTo(255);
+  bar(cv::Rect(10, 40, 40, 4)).setTo(255);  // 4 px wide: a 2 px rim leaves nothing inside
+  edge(cv::Rect(0, 0, 20, 20)).setTo(255);  // cut by the image's corner
+  std::vector<Link> links(3);
+  links[0].mask = block;
+  links[1].mask = bar;
+  links[2].mask = edge;
+  const std::vector<Link> inset = inset_supports(links, 2, 16);
+  ASSERT_EQ(inset.size(), 3u);
+  EXPECT_EQ(cv::countNonZero(inset[0].mask), 36 * 16);
+  EXPECT_EQ(cv::countNonZero(inset[0].mask(cv::Rect(12, 12, 36, 16))), 36 * 16);
+  EXPECT_EQ(cv::countNonZero(inset[1].mask != bar), 0) << "the bar has no inside and keeps its rim";
+  EXPECT_EQ(cv::countNonZero(inset[2].mask), 16 * 16) << "the image's edge is the support's edge too";
+  EXPECT_EQ(cv::countNonZero(inset[2].mask(cv::Rect(2, 2, 16, 16))), 16 * 16);
+  EXPECT_EQ(cv::countNonZero(links[0].mask), 40 * 20) << "the input is left as it was";
+  const std::vector<Link> none = inset_supports(links, 0, 16);
+  EXPECT_EQ(cv::countNonZero(none[0].mask != block), 0);
+  // A support whose inside is under min_area keeps its rim as well.
+  EXPECT_EQ(cv::countNonZero(inset_supports(links, 2, 600)[0].mask), 40 * 20);
 }
 
 // The worst distance, over the disc's outline and centre, between where two motions carry it.
@@ -144,6 +168,30 @@ TEST(EstimateLinkMotions, FollowsTheDiscAndThePanningBackgroundTogether) {
     EXPECT_LT(norm(links[1].motion.motion[t].apply({20, 20}) - cam.apply({20, 20})), 0.1) << "frame " << t;
     EXPECT_LT(norm(links[1].motion.motion[t].apply({300, 220}) - cam.apply({300, 220})), 0.1) << "frame " << t;
   }
+}
+
+TEST(EstimateLinkMotions, ADiscsInsideIsNotPulledByARimOfBackground) {
+  // A support 3 px too large carries a ring of background, which keeps still while the
+  // disc drifts and turns: its registration is pulled towards the background's motion.
+  // The same support less a 4 px rim is the disc's inside alone and follows the disc.
+  using namespace moving_disc;
+  const FrameWindow w = Render(Affine2::identity(), true);
+  cv::Mat grown = cv::Mat::zeros(kH, kW, CV_8U);
+  cv::circle(grown, {static_cast<int>(kCentre.x), static_cast<int>(kCentre.y)}, static_cast<int>(kRadius) + 2, 255, -1);
+  std::vector<Link> links(1);
+  links[0].mask = grown;
+  describe_link(w.rgb[kRef], &links[0]);
+  std::vector<Link> inside = inset_supports(links, 4, 16);
+  estimate_link_motions(w, kRef, {}, Cropped(), &links);
+  estimate_link_motions(w, kRef, {}, Cropped(), &inside);
+  double worst_grown = 0.0, worst_inside = 0.0;
+  for (int t = 0; t < kFrames; ++t) {
+    worst_grown = std::max(worst_grown, WorstOnDisc(links[0].motion.motion[t], DiscMotion(t)));
+    worst_inside = std::max(worst_inside, WorstOnDisc(inside[0].motion.motion[t], DiscMotion(t)));
+  }
+  std::printf("worst over the window: %.3f px with the rim, %.3f px without\n", worst_grown, worst_inside);
+  EXPECT_LT(worst_inside, 0.1);
+  EXPECT_GT(worst_grown, 2.0 * worst_inside);
 }
 
 }  // namespace
