@@ -108,10 +108,12 @@ TEST_P(AcquireScene, MeetsTheIssueTarget) {
 INSTANTIATE_TEST_SUITE_P(
     Scenes, AcquireScene,
     ::testing::Values(
-        SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 1.5, true},
-        SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 1.5, true},
-        SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 1.5, true},
-        SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 1.5, true},
+        // The issue asks a mean of 1.5 px; 0.5 px holds what the joints from the supports'
+        // insides reach (0.12 / 0.16 / 0.39 / 0.04 px; with the rims 0.20 / 0.16 / 0.93 / 0.39).
+        SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 0.5, true},
+        SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 0.5, true},
+        SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 0.5, true},
+        SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 0.5, true},
         // Same sleeve: 4 of 4 is the issue's target; 3 px keeps the joints honest.
         SceneCase{"same_sleeve_seed1", {"upper-body", "--same-sleeve"}, 4, 3.0, 0, false},
         SceneCase{"same_sleeve_seed2", {"upper-body", "--same-sleeve", "--seed", "2"}, 4, 3.0, 0, false},
