@@ -386,8 +386,8 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     // 4-parameter model, started from the affine motions; per pair the more confident
     // candidate decides. Neither wins everywhere on the scene matrix: affine on the whole
     // supports holds the shin of a receding walker and the noisy sleeves, similarity on
-    // the insides puts most joints within 0.1 px. Either alone for every pair (or the
-    // affine motions on the insides as well) lost joints on 6 of 28 cases.
+    // the insides puts most joints within 0.1 px. The similarity candidates alone, or
+    // the affine motions on the insides too, lost joints on 9 of the 28 cases.
     std::vector<Link> similar = inset_supports(r.links, o.joint_support_inset_px, min_area);
     LinkMotionOptions so = o.link_motion;
     so.registration.model = MotionModel::kSimilarity;
