@@ -8,6 +8,7 @@ add_library(marionette_core STATIC
   core/arena.cpp
   core/message_ring.cpp
   core/file_io.cpp
+  core/resident_heap.cpp
   core/geometry.cpp
   core/status.cpp
   core/pixel_format.cpp

@@ -22,7 +22,12 @@
  * measured by `marionette bench`, key acquire_peak_mib), and a new model's tracker
  * buffers are allocated once when the model arrives. After that, pushing a raw frame
  * (every format but MJPEG, whose decoder allocates inside libjpeg) and emitting its
- * pose allocate nothing.
+ * pose allocate nothing. marionetted and the marionette CLI set glibc to keep freed memory
+ * mapped (mallopt M_MMAP_THRESHOLD 32 MiB, M_TRIM_THRESHOLD 256 MiB) before they start
+ * any thread, and `marionette bench` measures acquisition so; an application that does
+ * not learns a model about a third slower (measured on a virtual machine, where a page
+ * fault costs ~5 us), paying a fault for every 4 KiB that the learning step's pyramids
+ * and planes take again.
  *
  * Messages: the library formats every state change, model and pose as one line of the
  * pose stream (DESIGN.md, "Pose stream": JSON, '\n'-terminated). They are delivered in

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 mn_add_test(core_test unit
   SOURCES core/arena_test.cpp core/message_ring_test.cpp core/geometry_test.cpp core/image_test.cpp core/pixel_format_test.cpp
-          core/mjpeg_test.cpp
+          core/mjpeg_test.cpp core/resident_heap_test.cpp
   LIBS marionette_core PkgConfig::HWY PkgConfig::TURBOJPEG)
 mn_add_test(kernels_test unit SOURCES kernels/warp_kernels_test.cpp kernels/template_cost_test.cpp kernels/layer_terms_test.cpp
   kernels/sobel_test.cpp

@@ -10,6 +10,7 @@
 #include "acquire/acquire_command.h"
 #include "bench/bench_command.h"
 #include "common/args.h"
+#include "core/resident_heap.h"
 #include "eval/eval_command.h"
 #include "overlay/overlay_command.h"
 #include "replay/replay_command.h"
@@ -62,6 +63,7 @@ void usage(std::FILE* to) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mn::keep_freed_memory_resident();  // as the daemon does: `bench` measures acquisition as the kiosk runs it
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
