@@ -53,6 +53,18 @@ TEST(AcquireCli, BadWindowsGiveAReasonAndNoModel) {
   cv::imwrite(d / "sizes/0005.png", cv::Mat(100, 160, CV_8UC3, cv::Scalar(9, 9, 9)));
   ExpectRefused(run_marionette({"acquire", d / "sizes", "--out", model}), "0005.png: frame is 160x100", model);
 
+  // An output directory that is not there is named before any work, not after it: the
+  // window that fails with "nothing moved" fails on the directory instead.
+  const std::string missing = d / "no-such-dir";
+  const std::string lost = missing + "/model.json";
+  ExpectRefused(run_marionette({"acquire", d / "same", "--out", lost}), "directory " + missing + " does not exist",
+                lost);
+  ExpectRefused(run_marionette({"acquire", d / "same", "--out", model, "--overlay-out", missing + "/o.png"}),
+                "directory " + missing + " does not exist", model);
+  ExpectRefused(run_marionette({"replay", d / "same", "--out", d / "r.jsonl", "--model-out", lost, "--quiet"}),
+                "directory " + missing + " does not exist", lost);
+  EXPECT_FALSE(fs::exists(d / "r.jsonl")) << "replay wrote its messages before refusing";
+
   const RunResult k = run_marionette({"acquire", d / "same", "--out", model, "--layers", "1"});
   EXPECT_EQ(k.exit_code, 2);
   EXPECT_NE(k.err.find("--layers"), std::string::npos) << k.err;

@@ -78,6 +78,9 @@ int run_acquire(int argc, char** argv) {
   args.expect_positional(1, "INPUT (a frames directory or a video file)");
   const std::string input = args.positional()[0];
   const std::string out = args.required("out");
+  require_output_directory(out);
+  for (const char* picture : {"labels-out", "overlay-out"})
+    if (const auto p = args.value(picture)) require_output_directory(*p);
   acquire::AcquireOptions o;
   const std::string layers = args.value("layers").value_or("auto");
   if (layers != "auto") {

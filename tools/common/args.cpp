@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
 
 namespace mn::tools {
 
@@ -85,6 +87,13 @@ void parse_size(const std::string& text, const std::string& option, int* width, 
     throw UsageError("--" + option + " sides must be in [16, 8192], got '" + text + "'");
   *width = static_cast<int>(w);
   *height = static_cast<int>(h);
+}
+
+void require_output_directory(const std::string& path) {
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+    throw std::runtime_error(path + ": directory " + dir.string() + " does not exist");
 }
 
 }  // namespace mn::tools

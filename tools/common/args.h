@@ -46,4 +46,9 @@ class Args {
 /// Parses "WxH" (e.g. "640x480"); UsageError on anything else or a side outside [16, 8192].
 void parse_size(const std::string& text, const std::string& option, int* width, int* height);
 
+/// Checks, before the long work that ends in writing `path`, that the directory it goes
+/// in exists: std::runtime_error "PATH: directory DIR does not exist" (exit 1) otherwise,
+/// so that a mistyped --out costs nothing instead of the acquisition it would have ended.
+void require_output_directory(const std::string& path);
+
 }  // namespace mn::tools

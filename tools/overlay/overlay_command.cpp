@@ -127,9 +127,7 @@ FrameSink open_output(const std::string& out, cv::Size size, double fps) {
     // MJPG is what OpenCV's own AVI writer (and Matroska) always take; MP4 wants MPEG-4 Part 2.
     const bool mp4 = ext == ".mp4";
     const int fourcc = mp4 ? cv::VideoWriter::fourcc('m', 'p', '4', 'v') : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-    const fs::path dir = fs::path(out).parent_path();
-    if (!dir.empty() && !fs::is_directory(dir))
-      throw std::runtime_error(out + ": directory " + dir.string() + " does not exist");
+    require_output_directory(out);
     // OpenCV logs every backend it tried on failure; the one line below says it all.
     const auto log_level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
     auto writer = std::make_shared<cv::VideoWriter>(out, fourcc, fps, size, true);
