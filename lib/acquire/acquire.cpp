@@ -372,6 +372,10 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   if (r.links.size() < 2)
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "fewer than two regions moved differently: move your arms relative to your body");
+  // The supports are final: each limb's motion walked afresh from the EM's frames, in
+  // case a slip from an earlier support was carried through the re-estimations.
+  const int rewalked = rewalk_link_motions(w, ref, nf, o.rewalk, o.link_motion, &r.links, o.trace);
+  tracef(o.trace, "%d limbs took their motions walked afresh", rewalked);
 
   report("estimating joints", 0.9);
   std::vector<MotionTrack> motions;

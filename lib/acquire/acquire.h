@@ -16,6 +16,7 @@
 #include "acquire/link_split.h"
 #include "acquire/links.h"
 #include "acquire/motion_hypotheses.h"
+#include "acquire/motion_rewalk.h"
 #include "acquire/support_refine.h"
 #include "acquire/trace.h"
 #include "acquire/track_cluster.h"
@@ -56,6 +57,12 @@ struct AcquireOptions {
   LinkMotionOptions link_motion;
   SplitOptions split;
   RefineOptions refine;
+  // Before the joints, each limb's motion walked again from the EM's frames alone on its
+  // final support, kept where it explains the support better (motion_rewalk.h). On the
+  // scene matrix it took noisy upper-body seed 2's right shoulder and elbow from 14.5 and
+  // 10.5 px to 2.1 and 3.6 px, the mean over the 83 joints from 0.57 to 0.33 px, and
+  // changed no other case by more than 0.2 px.
+  RewalkOptions rewalk;
   JointParams joint;
   // Each pair's joint is also found from the links' similarity motions, and the more
   // confident of the two kept (registration.h, MotionModel: a plain limb's affine

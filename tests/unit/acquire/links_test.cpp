@@ -68,16 +68,7 @@ TEST(InsetSupports, TakesTheRimOffAndKeepsWhatHasNoInside) {
   EXPECT_EQ(cv::countNonZero(inset_supports(links, 2, 600)[0].mask), 40 * 20);
 }
 
-// The worst distance, over the disc's outline and centre, between where two motions carry it.
-double WorstOnDisc(const Affine2& a, const Affine2& b) {
-  using namespace moving_disc;
-  double worst = norm(a.apply(kCentre) - b.apply(kCentre));
-  for (int k = 0; k < 16; ++k) {
-    const Vec2 p = kCentre + Vec2{kRadius * std::cos(0.39 * k), kRadius * std::sin(0.39 * k)};
-    worst = std::max(worst, norm(a.apply(p) - b.apply(p)));
-  }
-  return worst;
-}
+using moving_disc::WorstOnDisc;
 
 TEST(ReachableRegion, IsTheCarriedBoxGrownAndAlignedToThePyramid) {
   const cv::Size frame(640, 480);

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // A test window for the window-wide stages: a textured disc over a textured background,
 // the disc still until 5 frames after the reference and then drifting and turning, the
-// camera optionally panning. Shared by link_split_test and support_refine_test.
+// camera optionally panning. Shared by link_split_test, support_refine_test, links_test
+// and motion_rewalk_test.
 #pragma once
 
 #include <algorithm>
@@ -72,6 +73,16 @@ inline Link StillLink(const cv::Mat& mask, const FrameWindow& w) {
   l.motion.motion.assign(kFrames, Affine2::identity());
   l.motion.valid.assign(kFrames, true);
   return l;
+}
+
+// The worst distance, over the disc's outline and centre, between where two motions carry it.
+inline double WorstOnDisc(const Affine2& a, const Affine2& b) {
+  double worst = norm(a.apply(kCentre) - b.apply(kCentre));
+  for (int k = 0; k < 16; ++k) {
+    const Vec2 p = kCentre + Vec2{kRadius * std::cos(0.39 * k), kRadius * std::sin(0.39 * k)};
+    worst = std::max(worst, norm(a.apply(p) - b.apply(p)));
+  }
+  return worst;
 }
 
 inline double Iou(const cv::Mat& a, const cv::Mat& b) {

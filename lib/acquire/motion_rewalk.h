@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: Apache-2.0
+// The limbs' motions walked afresh on their final supports, before the joints (beyond
+// the paper).
+//
+// A link's motion over the window is first walked out from the EM's frames (their
+// motions at the reference +- N_F, constant velocity beyond). Every later stage that
+// changes a support (the split, the refinement, the hinges) re-registers the link
+// seeded by its previous motion in every frame, which keeps results stable but also
+// keeps a slip: a registration that slid along a plain sleeve while the support was
+// still wrong stays slid on the corrected support. On noisy upper-body seed 2 the right
+// upper arm's motion had slid by up to 18 px at the elbow from frame 24 on, and its
+// joints were 14.5 and 10.5 px off. Here each limb is walked again from the EM's frames
+// alone, and keeps whichever of the two motions explains its support better over the
+// window.
+#pragma once
+
+#include <vector>
+
+#include "acquire/links.h"
+#include "acquire/trace.h"
+#include "acquire/window.h"
+
+namespace mn::acquire {
+
+struct RewalkOptions {
+  bool enabled = true;
+  // Links holding more of the picture than this (the background) keep their motion:
+  // their supports are large and well textured, and their walk is the costliest.
+  double max_link_share = 0.1;
+  int frame_step = 3;  // every this many frames of the window are compared
+  double cap = 48.0;   // gray levels: a frame's residual counts at most this much
+};
+
+/// Walks each limb of `links` afresh from its motion at the frames within `nf` of `ref`
+/// (estimate_link_motions seeded there only) and keeps the new motion when its mean
+/// truncated residual over the support, per compared frame valid in both, is lower
+/// than the old one's. Masks are not touched. Returns how many links took the new walk.
+int rewalk_link_motions(const FrameWindow& w, int ref, int nf, const RewalkOptions& o,
+                        const LinkMotionOptions& motion_options, std::vector<Link>* links, const TraceFn& trace = {});
+
+}  // namespace mn::acquire
