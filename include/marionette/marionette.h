@@ -27,7 +27,8 @@
  * any thread, and `marionette bench` measures acquisition so; an application that does
  * not learns a model about a third slower (measured on a virtual machine, where a page
  * fault costs ~5 us), paying a fault for every 4 KiB that the learning step's pyramids
- * and planes take again.
+ * and planes take again. When a model is learnt the library hands the heap's free
+ * memory back to the system (malloc_trim), whichever the settings.
  *
  * Messages: the library formats every state change, model and pose as one line of the
  * pose stream (DESIGN.md, "Pose stream": JSON, '\n'-terminated). They are delivered in

@@ -49,10 +49,18 @@ int rewalk_link_motions(const FrameWindow& w, int ref, int nf, const RewalkOptio
   for (std::size_t k = 0; k < limbs.size(); ++k) {
     Link& l = (*links)[limbs[k]];
     const MotionTrack& walked = fresh[k].motion;
+    // A walk that lost the limb in some frames is marked invalid there, which would take
+    // those frames out of a comparison over the frames valid in both: it must keep at
+    // least as many valid frames as the motion it replaces.
+    const auto valid_frames = [](const MotionTrack& m) { return std::count(m.valid.begin(), m.valid.end(), true); };
     std::vector<int> frames;
     for (int t = 0; t < T; t += std::max(1, o.frame_step))
       if (t != ref && l.motion.valid[t] && walked.valid[t]) frames.push_back(t);
-    if (frames.empty()) continue;
+    if (frames.size() < 4 || valid_frames(walked) < valid_frames(l.motion)) {
+      tracef(trace, "rewalk: link %d (%.0f px) walked afresh is valid in %ld frames, as it was in %ld: kept", limbs[k],
+             l.shape.area, static_cast<long>(valid_frames(walked)), static_cast<long>(valid_frames(l.motion)));
+      continue;
+    }
     const double before = window_cost(w, ref, l, l.motion, frames, o.cap);
     const double after = window_cost(w, ref, l, walked, frames, o.cap);
     const bool take = after < before;

@@ -32,9 +32,10 @@ struct RewalkOptions {
 };
 
 /// Walks each limb of `links` afresh from its motion at the frames within `nf` of `ref`
-/// (estimate_link_motions seeded there only) and keeps the new motion when its mean
-/// truncated residual over the support, per compared frame valid in both, is lower
-/// than the old one's. Masks are not touched. Returns how many links took the new walk.
+/// (estimate_link_motions seeded there only) and keeps the new motion when it is valid
+/// in as many frames as the old one and its mean truncated residual over the support,
+/// per compared frame (at least 4, valid in both), is lower than the old one's. Masks
+/// are not touched. Returns how many links took the new walk.
 int rewalk_link_motions(const FrameWindow& w, int ref, int nf, const RewalkOptions& o,
                         const LinkMotionOptions& motion_options, std::vector<Link>* links, const TraceFn& trace = {});
 

@@ -2,11 +2,15 @@
 // keep_freed_memory_resident (see resident_heap.h for why).
 #include "core/resident_heap.h"
 
+#include <climits>
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
 
 namespace mn {
+
+static_assert(kResidentMmapThreshold <= INT_MAX && kResidentTrimThreshold <= INT_MAX, "mallopt takes an int");
 
 bool keep_freed_memory_resident() {
 #if defined(__GLIBC__)
@@ -17,6 +21,12 @@ bool keep_freed_memory_resident() {
   return mallopt(M_TRIM_THRESHOLD, static_cast<int>(kResidentTrimThreshold)) == 1;
 #else
   return false;
+#endif
+}
+
+void release_freed_memory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
 #endif
 }
 

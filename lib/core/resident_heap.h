@@ -8,7 +8,8 @@
 // with these settings, in alternating runs. The daemon and the CLI therefore keep freed
 // memory for their next allocation, as real-time Linux processes do (the RT wiki's
 // "HOWTO build a simple RT application" turns trimming and mmap off altogether; here
-// both are bounded). What stays resident is at most what was in use at the peak.
+// both are bounded). What stays resident is, per heap arena, at most what that arena had
+// in use at its peak, and release_freed_memory() hands it back once a model is learnt.
 #pragma once
 
 #include <cstddef>
@@ -23,5 +24,11 @@ bool keep_freed_memory_resident();
 
 inline constexpr std::size_t kResidentMmapThreshold = std::size_t{32} << 20;   // glibc's largest on 64-bit
 inline constexpr std::size_t kResidentTrimThreshold = std::size_t{256} << 20;  // above any acquisition's peak
+
+/// Returns to the kernel the free memory of every heap arena (glibc's malloc_trim): the
+/// pipeline calls it when an acquisition ends, so that a tracking daemon does not keep
+/// acquisition's peak mapped for hours; the next acquisition takes its page faults once
+/// more. Nothing where the C library has no such call.
+void release_freed_memory();
 
 }  // namespace mn

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <exception>
 
+#include "core/resident_heap.h"
 #include "track/from_textures.h"
 
 namespace mn::pipeline {
@@ -66,6 +67,9 @@ AcquisitionResult run_acquisition(const AcquisitionJob& job) {
     r.why = "acquisition failed";
   }
   if (!r.tracker && r.why.empty()) r.why = "acquisition found no model";
+  // Acquisition's pyramids and planes are freed by now; a process that keeps freed
+  // memory mapped for them (core/resident_heap.h) would otherwise hold their peak while it tracks.
+  release_freed_memory();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -59,8 +59,9 @@ TEST(AcquireCli, BadWindowsGiveAReasonAndNoModel) {
   const std::string lost = missing + "/model.json";
   ExpectRefused(run_marionette({"acquire", d / "same", "--out", lost}), "directory " + missing + " does not exist",
                 lost);
-  ExpectRefused(run_marionette({"acquire", d / "same", "--out", model, "--overlay-out", missing + "/o.png"}),
-                "directory " + missing + " does not exist", model);
+  for (const char* picture : {"--overlay-out", "--labels-out"})
+    ExpectRefused(run_marionette({"acquire", d / "same", "--out", model, picture, missing + "/p.png"}),
+                  "directory " + missing + " does not exist", model);
   ExpectRefused(run_marionette({"replay", d / "same", "--out", d / "r.jsonl", "--model-out", lost, "--quiet"}),
                 "directory " + missing + " does not exist", lost);
   EXPECT_FALSE(fs::exists(d / "r.jsonl")) << "replay wrote its messages before refusing";

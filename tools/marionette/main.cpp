@@ -63,7 +63,9 @@ void usage(std::FILE* to) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  mn::keep_freed_memory_resident();  // as the daemon does: `bench` measures acquisition as the kiosk runs it
+  // As the daemon does, so that `bench` measures acquisition with the daemon's heap
+  // settings (on the main thread's arena; the daemon's worker thread has its own).
+  mn::keep_freed_memory_resident();
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
     usage(argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;

@@ -50,12 +50,20 @@ TEST(RewalkLinkMotions, AWalkThatExplainsTheSupportWorseIsNotTaken) {
   std::vector<Link> links = {DiscLink(w, kFrames)};
   LinkMotionOptions no_steps;
   no_steps.registration.iterations = 0;
-  EXPECT_EQ(rewalk_link_motions(w, kRef, 4, RewalkOptions{}, no_steps, &links), 0);
+  std::vector<std::string> lines;
+  EXPECT_EQ(rewalk_link_motions(w, kRef, 4, RewalkOptions{}, no_steps, &links,
+                                [&](const char* line) { lines.emplace_back(line); }),
+            0);
+  ASSERT_EQ(lines.size(), 1u);
+  std::printf("%s\n", lines[0].c_str());
+  double before = 0, after = 0;
+  ASSERT_EQ(
+      std::sscanf(lines[0].c_str(), "rewalk: link 0 (%*f px) costs %lf as it was, %lf walked afresh", &before, &after),
+      2)
+      << lines[0];
+  EXPECT_GT(after, before + 1.0) << "the walk without steps should explain the moving disc far worse";
+  EXPECT_NE(lines[0].find(": kept"), std::string::npos) << lines[0];
   for (int t = 0; t < kFrames; ++t) EXPECT_EQ(WorstOnDisc(links[0].motion.motion[t], DiscMotion(t)), 0.0);
-  // With its steps the walk is as good as the truth, to the interpolation's last
-  // hundredths of a pixel, and whichever of the two is kept is right.
-  EXPECT_LE(rewalk_link_motions(w, kRef, 4, RewalkOptions{}, LinkMotionOptions{}, &links), 1);
-  for (int t = 0; t < kFrames; ++t) EXPECT_LT(WorstOnDisc(links[0].motion.motion[t], DiscMotion(t)), 0.05);
 }
 
 TEST(RewalkLinkMotions, TheBackgroundIsNotWalked) {

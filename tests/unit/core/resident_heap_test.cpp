@@ -23,22 +23,30 @@
 namespace mn {
 namespace {
 
-// Minor page faults taken by touching a freshly allocated block after a block of the
-// same size was freed, the way an image pyramid of one frame follows the last one's;
-// -1 when the child fails.
+std::size_t page_size() { return static_cast<std::size_t>(sysconf(_SC_PAGESIZE)); }
+
+// One store on every page, through a volatile pointer so that no store (nor the
+// allocation) is optimised away.
 void touch_pages(void* block, std::size_t bytes) {
-  // Through a volatile pointer, so that no store (nor the allocation) is optimised away.
   volatile char* p = static_cast<char*>(block);
-  for (std::size_t i = 0; i < bytes; i += 4096) p[i] = 1;
+  for (std::size_t i = 0; i < bytes; i += page_size()) p[i] = 1;
 }
 
+// Minor page faults taken by touching a freshly allocated block after a block of the
+// same size was freed, the way an image pyramid of one frame follows the last one's;
+// -1 when the child fails, -2 when keep_freed_memory_resident() refused.
 long faults_reallocating(bool resident) {
   int fds[2];
   if (pipe(fds) != 0) return -1;
   const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    return -1;
+  }
   if (pid == 0) {
     close(fds[0]);
-    long faults = -1;
+    long faults = -2;
     if (!resident || keep_freed_memory_resident()) {
       constexpr std::size_t kBytes = std::size_t{12} << 20;  // a 640x480 pyramid of gray and gradients is ~5 MiB
       void* first = std::malloc(kBytes);
@@ -71,10 +79,12 @@ TEST(ResidentHeap, AReallocatedBlockIsNotFaultedInAgain) {
   const long by_default = faults_reallocating(false);
   const long resident = faults_reallocating(true);
   ASSERT_GE(by_default, 0);
-  ASSERT_GE(resident, 0) << "keep_freed_memory_resident failed or the child did";
+  if (resident == -2) GTEST_SKIP() << "this C library has no such settings (keep_freed_memory_resident refused)";
+  ASSERT_GE(resident, 0) << "the child failed";
   std::printf("12 MiB freed and allocated again: %ld page faults by default, %ld resident\n", by_default, resident);
-  // 12 MiB is 3072 pages of 4 KiB: by default nearly every one faults again.
-  if (by_default < 1000) GTEST_SKIP() << "this C library keeps freed memory by default; nothing to compare";
+  // By default nearly every page of the 12 MiB faults again (3072 of 4 KiB).
+  const long pages = static_cast<long>((std::size_t{12} << 20) / page_size());
+  if (by_default < pages / 3) GTEST_SKIP() << "this C library keeps freed memory by default; nothing to compare";
   EXPECT_LT(resident, by_default / 10);
 #endif
 }
