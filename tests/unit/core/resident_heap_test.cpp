@@ -35,7 +35,7 @@ void touch_pages(void* block, std::size_t bytes) {
 // Minor page faults taken by touching a freshly allocated block after a block of the
 // same size was freed, the way an image pyramid of one frame follows the last one's;
 // -1 when the child fails, -2 when keep_freed_memory_resident() refused.
-long faults_reallocating(bool resident) {
+[[maybe_unused]] long faults_reallocating(bool resident) {  // unused under ASan, whose test skips
   int fds[2];
   if (pipe(fds) != 0) return -1;
   const pid_t pid = fork();
