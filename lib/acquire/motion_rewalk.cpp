@@ -4,22 +4,10 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <opencv2/imgproc.hpp>
 
 #include "acquire/window_residuals.h"
 
 namespace mn::acquire {
-namespace {
-
-// Mean truncated residual per compared frame of `link`'s support under `m`.
-double window_cost(const FrameWindow& w, int ref, const Link& link, const MotionTrack& m,
-                   const std::vector<int>& frames, double cap) {
-  const ResidualMaps r = residual_maps(w, ref, link.mask, cv::boundingRect(link.mask), m, frames, cap, cap);
-  const double n = cv::sum(r.count)[0];
-  return n > 0 ? cv::sum(r.cost)[0] / n : 0.0;
-}
-
-}  // namespace
 
 int rewalk_link_motions(const FrameWindow& w, int ref, int nf, const RewalkOptions& o,
                         const LinkMotionOptions& motion_options, std::vector<Link>* links, const TraceFn& trace) {
@@ -45,14 +33,14 @@ int rewalk_link_motions(const FrameWindow& w, int ref, int nf, const RewalkOptio
   }
   if (limbs.empty()) return 0;
   estimate_link_motions(w, ref, seeds, motion_options, &fresh);
+  // A walk that lost the limb in some frames is marked invalid there, which would take
+  // those frames out of a comparison over the frames valid in both: it must keep at
+  // least as many valid frames as the motion it replaces.
+  const auto valid_frames = [](const MotionTrack& m) { return std::count(m.valid.begin(), m.valid.end(), true); };
   int taken = 0;
   for (std::size_t k = 0; k < limbs.size(); ++k) {
     Link& l = (*links)[limbs[k]];
     const MotionTrack& walked = fresh[k].motion;
-    // A walk that lost the limb in some frames is marked invalid there, which would take
-    // those frames out of a comparison over the frames valid in both: it must keep at
-    // least as many valid frames as the motion it replaces.
-    const auto valid_frames = [](const MotionTrack& m) { return std::count(m.valid.begin(), m.valid.end(), true); };
     std::vector<int> frames;
     for (int t = 0; t < T; t += std::max(1, o.frame_step))
       if (t != ref && l.motion.valid[t] && walked.valid[t]) frames.push_back(t);
@@ -61,8 +49,8 @@ int rewalk_link_motions(const FrameWindow& w, int ref, int nf, const RewalkOptio
              l.shape.area, static_cast<long>(valid_frames(walked)), static_cast<long>(valid_frames(l.motion)));
       continue;
     }
-    const double before = window_cost(w, ref, l, l.motion, frames, o.cap);
-    const double after = window_cost(w, ref, l, walked, frames, o.cap);
+    const double before = mean_residual(w, ref, l.mask, l.motion, frames, o.cap);
+    const double after = mean_residual(w, ref, l.mask, walked, frames, o.cap);
     const bool take = after < before;
     tracef(trace, "rewalk: link %d (%.0f px) costs %.3f as it was, %.3f walked afresh from the EM's frames: %s",
            limbs[k], l.shape.area, before, after, take ? "walked afresh" : "kept");

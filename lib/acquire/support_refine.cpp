@@ -55,14 +55,6 @@ int best_link(const std::vector<LinkCost>& costs, int x, int y, float* cost) {
   return best;
 }
 
-// Mean truncated residual per compared frame of `mask`'s pixels under `m`.
-double mean_residual(const FrameWindow& w, int ref, const cv::Mat& mask, const MotionTrack& m,
-                     const std::vector<int>& frames, double cap) {
-  const ResidualMaps r = residual_maps(w, ref, mask, cv::boundingRect(mask), m, frames, cap, cap);
-  const double n = cv::sum(r.count)[0];
-  return n > 0 ? cv::sum(r.cost)[0] / n : std::numeric_limits<double>::infinity();
-}
-
 // Pieces of one body (a part the split stage adopted next to the link EM found for the
 // rest of the limb) move alike but, estimated on small supports, not within a fixed
 // tolerance. A link whose pixels a neighbour's motion explains (about) as well as its

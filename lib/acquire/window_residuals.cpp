@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -34,6 +35,13 @@ ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, c
 cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds) {
   const int dx = static_cast<int>(r.width * by) + 8, dy = static_cast<int>(r.height * by) + 8;
   return cv::Rect(r.x - dx, r.y - dy, r.width + 2 * dx, r.height + 2 * dy) & cv::Rect(cv::Point(0, 0), bounds);
+}
+
+double mean_residual(const FrameWindow& w, int ref, const cv::Mat& mask, const MotionTrack& m,
+                     const std::vector<int>& frames, double cap) {
+  const ResidualMaps r = residual_maps(w, ref, mask, cv::boundingRect(mask), m, frames, cap, cap);
+  const double n = cv::sum(r.count)[0];
+  return n > 0 ? cv::sum(r.cost)[0] / n : std::numeric_limits<double>::infinity();
 }
 
 cv::Mat within_px(const cv::Mat& mask, int px) {

@@ -20,6 +20,11 @@ struct ResidualMaps {
 ResidualMaps residual_maps(const FrameWindow& w, int ref, const cv::Mat& mask, const cv::Rect& roi,
                            const MotionTrack& m, const std::vector<int>& frames, double tau, double cap);
 
+/// Mean truncated residual (each frame's at most `cap`) per compared frame of `mask`'s
+/// pixels under `m` over `frames`; infinite when no pixel stayed inside any frame.
+double mean_residual(const FrameWindow& w, int ref, const cv::Mat& mask, const MotionTrack& m,
+                     const std::vector<int>& frames, double cap);
+
 /// `r` grown by `by` of its size plus 8 px on every side, clipped to `bounds`: the
 /// neighbourhood in which a link's pixels are compared with its neighbours'.
 cv::Rect grown(const cv::Rect& r, double by, const cv::Size& bounds);
