@@ -385,6 +385,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     shapes.push_back(l.shape);
   }
   r.candidates = all_joint_candidates(motions, shapes, o.joint);
+  std::vector<Link> similar;  // the supports' insides with their similarity motions
   if (o.similarity_joints) {
     // The supports' insides (their rims mix in what lay beside them) under the
     // 4-parameter model, started from the affine motions; per pair the more confident
@@ -392,7 +393,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     // supports holds the shin of a receding walker and the noisy sleeves, similarity on
     // the insides puts most joints within 0.1 px. The similarity candidates alone, or
     // the affine motions on the insides too, lost joints on 9 of the 28 cases.
-    std::vector<Link> similar = inset_supports(r.links, o.joint_support_inset_px, min_area);
+    similar = inset_supports(r.links, o.joint_support_inset_px, min_area);
     LinkMotionOptions so = o.link_motion;
     so.registration.model = MotionModel::kSimilarity;
     estimate_link_motions(w, ref, motions, so, &similar);
@@ -406,7 +407,11 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
         r.candidates[i] = alt[i];
       }
   }
-  const KinematicTree tree = build_tree(static_cast<int>(r.links.size()), r.candidates, o.tree, 0);
+  KinematicTree tree = build_tree(static_cast<int>(r.links.size()), r.candidates, o.tree, 0);
+  // The joints below the first again, with their middle links held at the joint above.
+  const int rejoined =
+      pin_and_rejoin(w, ref, r.links, similar, o.link_motion, o.joint, o.pinned_joints, &tree, o.trace);
+  tracef(o.trace, "%d joints taken from links held at their parents' joints", rejoined);
   // The joints are settled; what the tracker will match is each link's whole support.
   const long adopted = adopt_orphan_pixels(w, ref, refine, &r.links);
   tracef(o.trace, "%ld pixels no link held were adopted", adopted);

@@ -17,6 +17,7 @@
 #include "acquire/links.h"
 #include "acquire/motion_hypotheses.h"
 #include "acquire/motion_rewalk.h"
+#include "acquire/pinned_joints.h"
 #include "acquire/support_refine.h"
 #include "acquire/trace.h"
 #include "acquire/track_cluster.h"
@@ -75,6 +76,10 @@ struct AcquireOptions {
   // 6.4 px), and 0 is the supports as they are.
   int joint_support_inset_px = 2;
   TreeParams tree;
+  // Once the tree is known, a middle link (an upper arm) is registered again held at its
+  // joint to its parent, and its joints below estimated again from that motion
+  // (pinned_joints.h).
+  PinnedJointOptions pinned_joints;
   /// Called with one line on each decision worth knowing when a result surprises
   /// (hypotheses, layer sizes, why a link was or was not split); may be empty.
   TraceFn trace;

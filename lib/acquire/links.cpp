@@ -111,6 +111,17 @@ PixelArrays level_support(const cv::Mat& mask, const cv::Mat& ref, int level, in
   return px;
 }
 
+// A reference-frame point at pyramid level `level` (pyrDown maps x to (x + 0.5) / 2 - 0.5).
+Vec2 point_to_level(Vec2 p, int level) {
+  const double s = std::ldexp(1.0, -level);
+  return {(p.x + 0.5) * s - 0.5, (p.y + 0.5) * s - 0.5};
+}
+
+bool pinned_at(const LinkPin& pin, int t) {
+  return t < static_cast<int>(pin.parent->valid.size()) && t < static_cast<int>(pin.parent->motion.size()) &&
+         pin.parent->valid[t];
+}
+
 }  // namespace
 
 cv::Rect reachable_region(const std::vector<cv::Rect2d>& boxes, const std::vector<Affine2>& predicted, cv::Size frame,
@@ -146,7 +157,7 @@ cv::Rect reachable_region(const std::vector<cv::Rect2d>& boxes, const std::vecto
 }
 
 void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
-                           const LinkMotionOptions& o, std::vector<Link>* links) {
+                           const LinkMotionOptions& o, std::vector<Link>* links, const std::vector<LinkPin>& pins) {
   const int T = w.size();
   const int levels = std::max(1, o.levels);
   const int L = static_cast<int>(links->size());
@@ -202,11 +213,21 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
       for (int i = 0; i < L; ++i) {
         Walk& wk = walks[i];
         Affine2 m = predicted[i];
+        RegistrationOptions ro = o.registration;
+        const LinkPin* pin = i < static_cast<int>(pins.size()) && pins[i].parent ? &pins[i] : nullptr;
+        if (pin && pinned_at(*pin, t)) {
+          // Start where the parent puts the joint; the registration keeps it there.
+          const Vec2 want = pin->parent->motion[t].apply(pin->point), got = m.apply(pin->point);
+          m.tx += want.x - got.x;
+          m.ty += want.y - got.y;
+          ro.model = MotionModel::kPinnedSimilarity;
+        }
         RegistrationResult r;
         for (int l = levels - 1; l >= 0; --l) {
           const double ox = std::ldexp(region.x, -l), oy = std::ldexp(region.y, -l);
           const Affine2 in_crop = Affine2::translation(-ox, -oy) * affine_to_level(m, l);
-          r = register_affine(wk.support[l].view(), pyr[l], in_crop, o.registration);
+          ro.pin = point_to_level(pin ? pin->point : Vec2{}, l);
+          r = register_affine(wk.support[l].view(), pyr[l], in_crop, ro);
           m = affine_from_level(Affine2::translation(ox, oy) * r.motion, l);
         }
         (*links)[i].motion.motion[t] = m;
@@ -229,8 +250,11 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
       std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
       limit = 3.5 * std::max(2.0, sorted[sorted.size() / 2]);
     }
+    const LinkPin* pin = i < static_cast<int>(pins.size()) && pins[i].parent ? &pins[i] : nullptr;
     for (int t = 0; t < T; ++t)
-      if (t != ref) (*links)[i].motion.valid[t] = wk.rms[t] <= limit && wk.inside[t] >= o.min_inside;
+      if (t != ref)
+        (*links)[i].motion.valid[t] =
+            wk.rms[t] <= limit && wk.inside[t] >= o.min_inside && (!pin || pinned_at(*pin, t));
   }
 }
 

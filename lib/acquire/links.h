@@ -81,7 +81,14 @@ cv::Rect reachable_region(const std::vector<cv::Rect2d>& boxes, const std::vecto
 /// partly invalid) seeds frames where the track clusters or the EM knew the motion, so
 /// links of one layer share their seed. With crop_to_reach, a support that lands beyond
 /// kReachPx of its predicted place counts as outside the frame (RegistrationResult::inside).
+/// A link given a pin (pins[i].parent set) is registered as a similarity that holds the
+/// pin where its parent's motion carries it (MotionModel::kPinnedSimilarity), and is
+/// valid only in frames where that motion is.
+struct LinkPin {
+  Vec2 point;                           // reference-frame pixels: the joint to the parent
+  const MotionTrack* parent = nullptr;  // nullptr: the link is not pinned
+};
 void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
-                           const LinkMotionOptions& o, std::vector<Link>* links);
+                           const LinkMotionOptions& o, std::vector<Link>* links, const std::vector<LinkPin>& pins = {});
 
 }  // namespace mn::acquire

@@ -95,6 +95,40 @@ const Eigen::Matrix<double, 6, 4> kSimilarityBasis = (Eigen::Matrix<double, 6, 4
                                                       0, 0, 0, 1)
                                                          .finished();
 
+// Columns: how (a, b) of a similarity [[a, -b], [b, a]] that holds the pin p in place
+// (t = q - A p) move the affine parameters: dA as above, dt = -dA p.
+Eigen::Matrix<double, 6, 2> pinned_basis(Vec2 p) {
+  Eigen::Matrix<double, 6, 2> b;
+  b << 1, 0,      //
+      0, -1,      //
+      0, 1,       //
+      1, 0,       //
+      -p.x, p.y,  //
+      -p.y, -p.x;
+  return b;
+}
+
+// Solves the Gauss-Newton step restricted to the columns of `basis` (with damping).
+template <int K>
+Eigen::Matrix<double, 6, 1> subspace_step(const Eigen::Matrix<double, 6, 6>& H, const Eigen::Matrix<double, 6, 1>& g,
+                                          const Eigen::Matrix<double, 6, K>& basis, double damping) {
+  const Eigen::Matrix<double, K, K> Hs = basis.transpose() * H * basis;
+  Eigen::Matrix<double, K, K> Hd = Hs;
+  for (int i = 0; i < K; ++i) Hd(i, i) += damping * Hs(i, i) + 1e-9;
+  return basis * Hd.ldlt().solve(basis.transpose() * g);
+}
+
+Affine2 starting_motion(const Affine2& init, const RegistrationOptions& o) {
+  if (o.model == MotionModel::kAffine) return init;
+  Affine2 s = nearest_similarity(init).to_affine();
+  if (o.model == MotionModel::kPinnedSimilarity) {
+    const Vec2 want = init.apply(o.pin), got = s.apply(o.pin);
+    s.tx += want.x - got.x;
+    s.ty += want.y - got.y;
+  }
+  return s;
+}
+
 }  // namespace
 
 RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, const GradImage& frame,
@@ -107,7 +141,7 @@ RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, con
 RegistrationResult register_affine(const kernels::Support& support, const GradImage& frame, const Affine2& init,
                                    const RegistrationOptions& o) {
   RegistrationResult res;
-  res.motion = o.model == MotionModel::kSimilarity ? nearest_similarity(init).to_affine() : init;
+  res.motion = starting_motion(init, o);
   double total_weight = 0.0;
   double cx = 0.0, cy = 0.0;
   for (std::size_t i = 0; i < support.n; ++i) {
@@ -140,10 +174,9 @@ RegistrationResult register_affine(const kernels::Support& support, const GradIm
     Eigen::Matrix<double, 6, 1> d;
     if (o.model == MotionModel::kSimilarity) {
       // The similarity's step (da, db, dtx, dty) moves the affine parameters by P times it.
-      const Eigen::Matrix<double, 4, 4> Hs = kSimilarityBasis.transpose() * H * kSimilarityBasis;
-      Eigen::Matrix<double, 4, 4> Hd = Hs;
-      for (int i = 0; i < 4; ++i) Hd(i, i) += o.damping * Hs(i, i) + 1e-9;
-      d = kSimilarityBasis * Hd.ldlt().solve(kSimilarityBasis.transpose() * g);
+      d = subspace_step<4>(H, g, kSimilarityBasis, o.damping);
+    } else if (o.model == MotionModel::kPinnedSimilarity) {
+      d = subspace_step<2>(H, g, pinned_basis(o.pin), o.damping);
     } else {
       for (int i = 0; i < 6; ++i) H(i, i) += o.damping * H(i, i) + 1e-9;
       d = H.ldlt().solve(g);

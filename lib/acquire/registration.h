@@ -81,7 +81,10 @@ struct WeightedPixel {
 /// translation) is what a limb turning in the image plane does; its 4 parameters stay
 /// well defined on a long, plain sleeve whose outline pins down neither the shear nor
 /// the stretch along it, which a 6-parameter affine fit then takes from the noise.
-enum class MotionModel { kAffine, kSimilarity };
+/// kPinnedSimilarity is a similarity that holds RegistrationOptions::pin where `init`
+/// puts it: rotation and scale about a joint whose place the parent link gives (2
+/// parameters). A limb held at its shoulder cannot slide along its own plain sleeve.
+enum class MotionModel { kAffine, kSimilarity, kPinnedSimilarity };
 
 struct RegistrationOptions {
   MotionModel model = MotionModel::kAffine;
@@ -89,6 +92,7 @@ struct RegistrationOptions {
   double huber_px = 6.0;   // residual (gray levels) beyond which the loss grows linearly
   double min_step = 1e-4;  // stop when the largest displacement change (px) over the support is below this
   double damping = 1e-6;   // Levenberg term, relative to the Hessian's diagonal
+  Vec2 pin;                // kPinnedSimilarity: the reference point held fixed (support coordinates)
 };
 
 struct RegistrationResult {
@@ -120,7 +124,9 @@ struct PixelArrays {
 };
 
 /// Registers the weighted reference pixels into `frame` starting from `init` (with
-/// MotionModel::kSimilarity, from init's nearest similarity).
+/// MotionModel::kSimilarity, from init's nearest similarity; with kPinnedSimilarity,
+/// from that similarity moved so that it carries the pin to init's image of it, which
+/// every step then keeps).
 RegistrationResult register_affine(const kernels::Support& pixels, const GradImage& frame, const Affine2& init,
                                    const RegistrationOptions& options);
 RegistrationResult register_affine(const std::vector<WeightedPixel>& pixels, const GradImage& frame,

@@ -122,7 +122,8 @@ INSTANTIATE_TEST_SUITE_P(
     Scenes, AcquireScene,
     ::testing::Values(
         // The issue asks a mean of 1.5 px; 0.5 px holds what the joints from the supports'
-        // insides reach (0.12 / 0.16 / 0.39 / 0.04 px; with the rims 0.20 / 0.16 / 0.93 / 0.39).
+        // insides and the pinned middle links reach (0.11 / 0.13 / 0.45 / 0.04 px; with the
+        // rims 0.20 / 0.16 / 0.93 / 0.39).
         SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 0.5, true},
         SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 0.5, true},
         SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 0.5, true},
@@ -148,6 +149,10 @@ INSTANTIATE_TEST_SUITE_P(
         SceneCase{"zoom_seed3", {"zoom", "--seed", "3"}, 2, 3.0, 0, false},
         SceneCase{"zoom_seed4", {"zoom", "--seed", "4"}, 2, 3.0, 0, false},
         SceneCase{"noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false},
+        // The right upper arm slides along its plain sleeve here; held at the shoulder
+        // (pinned_joints.h) its elbow is 0.24 px off, 3.64 px before.
+        SceneCase{
+            "noisy_upper_body_seed2", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "2"}, 4, 2.5, 0, false},
         SceneCase{
             "noisy_upper_body_seed3", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "3"}, 4, 2.5, 0, false},
         // The left elbow turns little here: 2.98 px with the supports' rims, 0.75 without.

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -86,9 +87,13 @@ INSTANTIATE_TEST_SUITE_P(Scenes, TrackScene,
                          [](const ::testing::TestParamInfo<TrackCase>& i) { return std::string(i.param.name); });
 
 // Frames [first, first + count) of a 300-frame upper-body recording are blanked: the
-// tracker must report LOST during the blank, and be back within 30 frames of its end,
-// to <= 4 px mean joint error over those 30 frames (the frames it is still LOST in
-// count, with the last good pose it reports).
+// tracker must report LOST during the blank, and be back within 30 frames of its end
+// (issue 4), to <= 2 px mean joint error over the frames of those 30 it tracks (the
+// issue asks 4 px). The frames it is still LOST in are not counted: their pose is the
+// last good one while the arms move on by 2 px a frame, so counting them measured how
+// many frames the search took to find the arm (1-7 here, a matter of its random draws:
+// a model whose right elbow moved by 0.01 px came back at 7 frames instead of 3), not
+// where the tracker put the joints once back (0.3-1.0 px mean either way).
 void ExpectLostAndBackAfterBlank(int first, int count) {
   TempDir d("track_blank_" + std::to_string(first) + "_" + std::to_string(count));
   const int end = first + count;
@@ -113,7 +118,7 @@ void ExpectLostAndBackAfterBlank(int first, int count) {
   }
   ASSERT_EQ(truth_of.size(), 4u);
   int lost_in_blank = 0, back_at = -1;
-  std::map<std::string, double> err_sum;  // over the 30 frames after the blank
+  std::map<std::string, double> err_sum;  // over the tracked frames of the 30 after the blank
   int err_frames = 0;
   for (const json& l : lines) {
     if (l["type"] != "pose") continue;
@@ -123,7 +128,7 @@ void ExpectLostAndBackAfterBlank(int first, int count) {
     }
     if (f >= first && f < end && l["state"] == "lost") ++lost_in_blank;
     if (f >= end && back_at < 0 && l["state"] == "tracking") back_at = f;
-    if (f < end || f >= end + 30) continue;
+    if (f < end || f >= end + 30 || l["state"] != "tracking") continue;
     ++err_frames;
     for (const json& j : l["joints"]) {
       const auto it = truth_of.find({j["parent"].get<int>(), j["child"].get<int>()});
@@ -133,12 +138,13 @@ void ExpectLostAndBackAfterBlank(int first, int count) {
           std::hypot(j["x"].get<double>() - p[0].get<double>(), j["y"].get<double>() - p[1].get<double>());
     }
   }
-  // Back within 30 frames of the blank's end, to <= 4 px over those 30 frames.
-  ASSERT_EQ(err_frames, 30);
-  for (const auto& [name, sum] : err_sum) EXPECT_LE(sum / err_frames, 4.0) << name << " after the blank";
   EXPECT_GE(lost_in_blank, count / 2) << "LOST must be reported while the frames are blank";
   ASSERT_GT(back_at, 0) << "never recovered";
-  EXPECT_LE(back_at, end + 30);
+  ASSERT_LT(back_at, end + 30);
+  std::printf("back at frame %d, %d frames after the blank\n", back_at, back_at - end);
+  EXPECT_EQ(err_frames, end + 30 - back_at) << "LOST again after coming back";
+  ASSERT_EQ(err_sum.size(), 4u);
+  for (const auto& [name, sum] : err_sum) EXPECT_LE(sum / err_frames, 2.0) << name << " after the blank";
 }
 
 TEST(Track, ReportsLostOnBlankedFramesAndIsBackWithin30) { ExpectLostAndBackAfterBlank(150, 10); }

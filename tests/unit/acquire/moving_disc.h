@@ -37,12 +37,13 @@ inline Affine2 CameraAt(int i, const Affine2& pan) {
   return cam;
 }
 
-// The disc over the background; `disc_moves` false glues it to the background.
-inline FrameWindow Render(const Affine2& pan, bool disc_moves) {
+// The disc over the background; `disc_moves` false glues it to the background, and
+// `disc_motion` (reference to frame i) moves it another way than DiscMotion.
+inline FrameWindow Render(const Affine2& pan, bool disc_moves, Affine2 (*disc_motion)(int) = DiscMotion) {
   FrameWindow w;
   for (int i = 0; i < kFrames; ++i) {
     const Affine2 cam = CameraAt(i, pan);
-    const Affine2 ci = *cam.inverse(), di = *compose(cam, disc_moves ? DiscMotion(i) : Affine2::identity()).inverse();
+    const Affine2 ci = *cam.inverse(), di = *compose(cam, disc_moves ? disc_motion(i) : Affine2::identity()).inverse();
     cv::Mat g(kH, kW, CV_8U), c(kH, kW, CV_8UC3);
     for (int y = 0; y < kH; ++y)
       for (int x = 0; x < kW; ++x) {

@@ -141,6 +141,59 @@ TEST(Registration, SimilarityModelCannotFollowAShear) {
   EXPECT_GT(similar.rms, 5 * affine.rms);
 }
 
+// Options that run Gauss-Newton to convergence, for the closed-form checks.
+RegistrationOptions Converging(MotionModel model) {
+  RegistrationOptions o;
+  o.model = model;
+  o.iterations = 30;
+  o.min_step = 1e-7;
+  return o;
+}
+
+// A similarity about a point p: p stays where it is.
+Affine2 About(Vec2 p, const Affine2& linear) {
+  return compose(Affine2::translation(p.x, p.y), compose(linear, Affine2::translation(-p.x, -p.y)));
+}
+
+TEST(Registration, PinnedSimilarityTurnsAboutThePinAndHoldsIt) {
+  const cv::Mat ref = Render(240, 200, Affine2::identity());
+  // Turned 3.4 degrees and scaled 3% about a point near the patch's corner, the way a
+  // limb turns about its joint.
+  const Vec2 pin{70, 60};
+  const Affine2 truth = compose(Affine2::rotation_about(0.06, pin), About(pin, Affine2{1.03, 0, 0, 1.03, 0, 0}));
+  const GradImage frame = make_grad_image(Render(240, 200, truth));
+  const auto px = Patch(ref, 40, 40, 160, 120);
+  RegistrationOptions o = Converging(MotionModel::kPinnedSimilarity);
+  o.pin = pin;
+  // Started from a shear about the pin: the result is the similarity, shear gone, and
+  // the pin never left its place.
+  const RegistrationResult r = register_affine(px, frame, About(pin, Affine2{1.0, 0.02, 0.0, 0.97, 0, 0}), o);
+  EXPECT_LT(MaxDisplacementError(r.motion, truth, 40, 40, 160, 120), 1e-3);
+  EXPECT_LT(norm(r.motion.apply(pin) - pin), 1e-9);
+  EXPECT_NEAR(r.motion.a11, r.motion.a22, 1e-12);
+  EXPECT_NEAR(r.motion.a12, -r.motion.a21, 1e-12);
+}
+
+TEST(Registration, PinnedSimilarityCannotSlideOffThePin) {
+  // The patch shifted by (2.5, -1) px: the free similarity follows it; held at a pin
+  // that init puts 4 px to the left of where the shift takes it, the fit keeps the pin
+  // there and misses the patch, by about the shift.
+  const cv::Mat ref = Render(240, 200, Affine2::identity());
+  const Affine2 truth = Affine2::translation(2.5, -1.0);
+  const GradImage frame = make_grad_image(Render(240, 200, truth));
+  const auto px = Patch(ref, 40, 40, 160, 120);
+  RegistrationOptions o = Converging(MotionModel::kSimilarity);
+  const RegistrationResult free = register_affine(px, frame, Affine2::identity(), o);
+  o.model = MotionModel::kPinnedSimilarity;
+  o.pin = {120, 100};
+  const Affine2 init = Affine2::translation(-1.5, -1.0);
+  const RegistrationResult held = register_affine(px, frame, init, o);
+  EXPECT_LT(MaxDisplacementError(free.motion, truth, 40, 40, 160, 120), 1e-3);
+  EXPECT_LT(norm(held.motion.apply(o.pin) - init.apply(o.pin)), 1e-9);
+  EXPECT_GT(MaxDisplacementError(held.motion, truth, 40, 40, 160, 120), 2.0);
+  EXPECT_GT(held.rms, 5 * free.rms);
+}
+
 TEST(Registration, CoarseToFineRecoversALargeShift) {
   const Affine2 truth = Affine2::translation(9.5, -6.25);
   const cv::Mat ref8 = [] {
