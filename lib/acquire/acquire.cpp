@@ -410,7 +410,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
   KinematicTree tree = build_tree(static_cast<int>(r.links.size()), r.candidates, o.tree, 0);
   // The joints below the first again, with their middle links held at the joint above.
   const int rejoined =
-      pin_and_rejoin(w, ref, r.links, similar, o.link_motion, o.joint, o.pinned_joints, &tree, o.trace);
+      pin_and_rejoin(w, ref, r.links, similar, o.link_motion, o.joint, o.tree, o.pinned_joints, &tree, o.trace);
   tracef(o.trace, "%d joints taken from links held at their parents' joints", rejoined);
   // The joints are settled; what the tracker will match is each link's whole support.
   const long adopted = adopt_orphan_pixels(w, ref, refine, &r.links);

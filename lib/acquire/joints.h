@@ -64,9 +64,13 @@ struct JointParams {
   /// min_inlier_share of the frames (and min_frames) remain. 0 rounds: every frame counts.
   /// On the scene matrix, true joints kept 70-100% of their frames; a spurious pair of a
   /// background patch and the background, which the forearm covered, would have kept 64%.
+  /// A floor of 3 px rather than 5 sets aside the frames in which noisy upper-body seed 2's
+  /// right upper arm slid by 3-5 px (its shoulder 2.07 -> 0.69 px, same-sleeve seed 3's
+  /// left elbow 2.77 -> 2.69 px); no other joint of the scene matrix moved, and 4 px took
+  /// the shoulder to 1.22 px.
   int outlier_rounds = 3;
   double outlier_factor = 3.0;
-  double min_outlier_px = 5.0;
+  double min_outlier_px = 3.0;
   double min_inlier_share = 2.0 / 3.0;
 };
 

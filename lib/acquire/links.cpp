@@ -221,6 +221,10 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
           m.tx += want.x - got.x;
           m.ty += want.y - got.y;
           ro.model = MotionModel::kPinnedSimilarity;
+        } else if (pin) {
+          // Nothing to hold it to (the frame ends invalid), but the next frame is predicted
+          // from this one: a similarity, as the pinned frames are, takes no shear in.
+          ro.model = MotionModel::kSimilarity;
         }
         RegistrationResult r;
         for (int l = levels - 1; l >= 0; --l) {

@@ -30,15 +30,16 @@ struct PinnedJointOptions {
 
 /// For every joint parent -> child of `tree` whose child has children of its own: the
 /// child registered on its inside, pinned at that joint to its parent's motion (the
-/// parent's pinned motion when the parent was pinned too), seeded by its own motion; then
-/// each of its joints to its children estimated again from the pinned motion against the
-/// grandchild's motion, and against its inside's motion, the more confident of the two.
-/// A joint replaces the tree's when more confident. `insides` are the links less their
+/// parent's pinned motion when that joint was taken from it), seeded by its own motion;
+/// then each of its joints to its children estimated again from the pinned motion against
+/// the grandchild's motion, and against its inside's motion, the more confident of the
+/// two. A joint replaces the tree's when more confident and within the tree's
+/// max_coincidence_px. `insides` are the links less their
 /// rims, with their motions (inset_supports, the similarity joints' motions); when it is
 /// not one per link, `links` stand in. The tree is walked by depth, so a joint further
 /// down uses the pins above as they end. Returns how many joints were replaced.
 int pin_and_rejoin(const FrameWindow& w, int ref, const std::vector<Link>& links, const std::vector<Link>& insides,
-                   const LinkMotionOptions& motion, const JointParams& params, const PinnedJointOptions& o,
-                   KinematicTree* tree, const TraceFn& trace = {});
+                   const LinkMotionOptions& motion, const JointParams& params, const TreeParams& tree_params,
+                   const PinnedJointOptions& o, KinematicTree* tree, const TraceFn& trace = {});
 
 }  // namespace mn::acquire

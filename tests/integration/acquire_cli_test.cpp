@@ -150,7 +150,8 @@ INSTANTIATE_TEST_SUITE_P(
         SceneCase{"zoom_seed4", {"zoom", "--seed", "4"}, 2, 3.0, 0, false},
         SceneCase{"noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false},
         // The right upper arm slides along its plain sleeve here; held at the shoulder
-        // (pinned_joints.h) its elbow is 0.24 px off, 3.64 px before.
+        // (pinned_joints.h) its elbow is 0.16 px off (3.64 px before), and with the slips
+        // set aside (JointParams::min_outlier_px) the shoulder 0.69 px (2.07 before).
         SceneCase{
             "noisy_upper_body_seed2", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "2"}, 4, 2.5, 0, false},
         SceneCase{

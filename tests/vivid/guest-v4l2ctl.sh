@@ -155,7 +155,8 @@ run_v4l2ctl() {
   check ctl-drop $ok "rc=$rc baseline: $(field "$base" gaps) gaps in $(field "$base" frames) frames; 50%: $s"
   rm -f "$out.raw"
 
-  # Disconnect: the streaming v4l2-ctl stops early (it says "qbuf error" and exits 0,
+  # Disconnect: the streaming v4l2-ctl stops early (it says "qbuf error", or "VIDIOC_DQBUF:
+  # failed: No such device" when the press lands while it waits for a buffer, and exits 0,
   # so its status proves nothing); once every handle is closed the device answers again.
   out="$SCRATCH/disc"
   ctl_stream YUYV 200 "$out" &
@@ -176,7 +177,7 @@ run_v4l2ctl() {
   done
   ok=0
   [ "$crc" = 0 ] && [ "$(field "$s" frames)" -ge 1 ] && [ "$(field "$s" frames)" -lt 200 ] &&
-    grep -qiE 'error' "$out.log" && [ "$back" = 0 ] || ok=1
+    grep -qiE 'error|no such device|ENODEV' "$out.log" && [ "$back" = 0 ] || ok=1
   check ctl-disconnect $ok "stream_rc=$rc ctrl_rc=$crc reopened=$([ $back = 0 ] && echo yes || echo no) $s"
   grep -iE 'error|no such device|ENODEV' "$out.log" | head -n5 | sed 's/^/  [disconnect] /'
   rm -f "$out.raw"

@@ -251,6 +251,27 @@ TEST(EstimateJoint, FramesWhereOneRegistrationSlippedAreSetAside) {
   EXPECT_GT(norm(all.position - p), 1.0);
 }
 
+TEST(EstimateJoint, ASlipOfAFewPixelsIsSetAsideToo) {
+  // Link b's motion 5 px off in 5 of 40 frames (a limb slid along its plain sleeve). The
+  // least-squares joint through every frame takes part of the slip, so those frames' error
+  // falls under the old 5 px floor, but not under the 3 px one: set aside, the joint is
+  // exact again.
+  const Vec2 p{200, 150};
+  Pair pair = jointed_pair(p, 40);
+  for (int t = 20; t < 25; ++t) pair.b.motion[t].tx += 5.0;
+  const LinkShape shape = shape_at(p, 900, 0, 900);
+  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+  ASSERT_TRUE(j.solvable);
+  EXPECT_EQ(j.inlier_frames, 35);
+  EXPECT_NEAR(j.position.x, p.x, 1e-6);
+  EXPECT_NEAR(j.position.y, p.y, 1e-6);
+  JointParams old_floor;
+  old_floor.min_outlier_px = 5.0;
+  const JointCandidate kept = estimate_joint(0, 1, pair.a, pair.b, shape, shape, old_floor);
+  EXPECT_EQ(kept.inlier_frames, 40);
+  EXPECT_GT(norm(kept.position - p), 0.1);
+}
+
 TEST(EstimateJoint, MostFramesDisagreeingIsNoJointToRescue) {
   // When more than a third of the frames disagree, they are the pair's motion, not
   // slips: all of them stay in Eq. 16-17 and the coincidence shows it.

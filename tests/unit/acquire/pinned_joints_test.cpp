@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "moving_disc.h"
 
@@ -83,8 +84,8 @@ TEST(PinAndRejoin, ASlideOfTheMiddleLinkIsTakenOutOfItsJointBelow) {
   const double before = norm(tree.joints[1].position - kElbow);
   ASSERT_GT(before, 0.5) << "the slide should have moved the elbow";
   std::vector<std::string> lines;
-  const int changed = pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, PinnedJointOptions{},
-                                     &tree, [&](const char* line) { lines.emplace_back(line); });
+  const int changed = pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, TreeParams{},
+                                     PinnedJointOptions{}, &tree, [&](const char* line) { lines.emplace_back(line); });
   for (const std::string& l : lines) std::printf("%s\n", l.c_str());
   EXPECT_EQ(changed, 1);
   ASSERT_EQ(tree.joints.size(), 2u);
@@ -99,8 +100,38 @@ TEST(PinAndRejoin, ASlideOfTheMiddleLinkIsTakenOutOfItsJointBelow) {
   KinematicTree untouched = TreeOf(chain);
   PinnedJointOptions off;
   off.enabled = false;
-  EXPECT_EQ(pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, off, &untouched), 0);
+  EXPECT_EQ(pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, TreeParams{}, off, &untouched),
+            0);
   EXPECT_EQ(norm(untouched.joints[1].position - kElbow), before);
+
+  // A joint the tree would prune for its coincidence error is not taken either.
+  KinematicTree strict = TreeOf(chain);
+  TreeParams no_error;
+  no_error.max_coincidence_px = -1.0;
+  EXPECT_EQ(pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, no_error, PinnedJointOptions{},
+                           &strict),
+            0);
+  EXPECT_EQ(norm(strict.joints[1].position - kElbow), before);
+}
+
+TEST(PinAndRejoin, TheMiddleLinkIsHeldWhereTheTreePutsTheJointAbove) {
+  // The same slide, with the shoulder the tree found 6 px below the true one: the disc,
+  // held there, cannot turn about its true shoulder, and the elbow from it is no longer
+  // the true one. (A walk that ignored the pin would find the disc's motion and the
+  // elbow as in the test above.)
+  const FrameWindow w = Render(Affine2::identity(), true, TurnAboutShoulder);
+  const std::vector<Link> chain = Chain(w, 16);
+  KinematicTree tree = TreeOf(chain);
+  tree.joints[0].position = kShoulder + Vec2{0, 6};
+  std::vector<std::string> lines;
+  pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, TreeParams{}, PinnedJointOptions{}, &tree,
+                 [&](const char* line) { lines.emplace_back(line); });
+  ASSERT_EQ(lines.size(), 1u);
+  std::printf("%s\n", lines[0].c_str());
+  EXPECT_NE(lines[0].find("1 held at (184.0, 126.0)"), std::string::npos) << lines[0];
+  double x = 0, y = 0;
+  ASSERT_EQ(std::sscanf(lines[0].c_str(), "pinned: joint 1-2, 1 held at (%*f, %*f): at (%lf, %lf)", &x, &y), 2);
+  EXPECT_GT(norm(Vec2{x, y} - kElbow), 0.5) << lines[0];
 }
 
 }  // namespace
