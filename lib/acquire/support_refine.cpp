@@ -45,6 +45,23 @@ float cost_at(const LinkCost& c, int x, int y) {
   return c.mean.at<float>(y - c.roi.y, x - c.roi.x);
 }
 
+// The cost over which a pixel of links[i] is set aside (see set_aside_ratio): infinite
+// for the background, a link of over adopt_max_link_share of the picture.
+float set_aside_above(const Link& link, const LinkCost& cost, const RefineOptions& o) {
+  const float never = std::numeric_limits<float>::infinity();
+  if (o.set_aside_ratio <= 0 || cost.mean.empty() ||
+      cv::countNonZero(link.mask) > o.adopt_max_link_share * link.mask.total())
+    return never;
+  std::vector<float> own;
+  const cv::Mat mask = link.mask(cost.roi);
+  for (int y = 0; y < cost.roi.height; ++y)
+    for (int x = 0; x < cost.roi.width; ++x)
+      if (const float c = cost.mean.at<float>(y, x); mask.at<std::uint8_t>(y, x) && std::isfinite(c)) own.push_back(c);
+  if (own.empty()) return never;
+  std::nth_element(own.begin(), own.begin() + own.size() / 2, own.end());
+  return static_cast<float>(std::max(o.set_aside_floor, o.set_aside_ratio * own[own.size() / 2]));
+}
+
 // The link that explains pixel (x, y) best (the lowest index among equals), -1 when none
 // compared it; its cost in *cost.
 int best_link(const std::vector<LinkCost>& costs, int x, int y, float* cost) {
@@ -116,23 +133,38 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
     if (!unassigned.empty()) candidates |= unassigned;
 
     std::vector<LinkCost> costs(L);
-    for (int i = 0; i < L; ++i) costs[i] = link_cost(w, ref, (*links)[i], candidates, o);
+    std::vector<float> set_aside(L);
+    for (int i = 0; i < L; ++i) {
+      costs[i] = link_cost(w, ref, (*links)[i], candidates, o);
+      set_aside[i] = set_aside_above((*links)[i], costs[i], o);
+    }
 
     cv::Mat next = label.clone();
-    long changed = 0;
+    long changed = 0, aside = 0;
     for (int y = 0; y < size.height; ++y)
       for (int x = 0; x < size.width; ++x) {
         if (!candidates.at<std::uint8_t>(y, x)) continue;
         const int cur = label.at<int>(y, x);
         float best_cost;
         const int best = best_link(costs, x, y, &best_cost);
-        if (best < 0 || best == cur) continue;
-        const bool take = cur >= 0 ? best_cost < cost_at(costs[cur], x, y) - o.margin : best_cost < o.adopt_below;
-        if (!take) continue;
-        next.at<int>(y, x) = best;
-        ++changed;
+        if (best >= 0 && best != cur) {
+          const bool take = cur >= 0 ? best_cost < cost_at(costs[cur], x, y) - o.margin : best_cost < o.adopt_below;
+          if (take) {
+            next.at<int>(y, x) = best;
+            ++changed;
+            continue;
+          }
+        }
+        // No link does clearly better, and its own explains it far worse than the rest.
+        if (cur < 0) continue;
+        if (const float own = cost_at(costs[cur], x, y); std::isfinite(own) && own > set_aside[cur]) {
+          next.at<int>(y, x) = -1;
+          ++changed;
+          ++aside;
+        }
       }
     changed_total += changed;
+    tracef(o.trace, "refine: round %d moved %ld pixels, of which %ld set aside", round, changed, aside);
     if (changed == 0) break;
 
     // New supports (each link's largest piece), then their motions, seeded by the old ones.

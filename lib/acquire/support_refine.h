@@ -28,7 +28,21 @@ struct RefineOptions {
   double adopt_below = 10.0;  // an unassigned pixel joins the best link when it explains it this well
   int smooth_px = 5;          // box over which residuals are averaged
   double grow = 0.25;         // each link competes within its box grown by this fraction (+ 8 px)
-  int rounds = 1;             // refine <-> re-estimate rounds (0: off)
+  // refine <-> re-estimate rounds (0: off). The second lets a limb whose motion changed
+  // with what was set aside (below) take what that motion now explains: same-sleeve
+  // seed 3's left shoulder was 4.22 px off after one round, 0.02 after two.
+  int rounds = 2;
+  // A moving link's pixel (of a link of at most adopt_max_link_share) is set aside, held
+  // by no link, when its own motion explains it over set_aside_ratio times the median
+  // over the link's support, and over set_aside_floor gray levels per frame, and no other
+  // link does clearly better. Such a pixel is background that the limb covers and
+  // uncovers as it moves, which neither motion explains, handed to the limb by the
+  // smoothness prior or a split: kept, it held the limb's affine motion back (same-sleeve
+  // seed 3's upper arm carried a triangle of the tile below it and turned about a point
+  // 8 px below the shoulder, so the shoulder end of its sleeve stayed with the
+  // background and the shoulder was pruned). 0 turns it off.
+  double set_aside_ratio = 3.0;
+  double set_aside_floor = 12.0;
   // A link is part of a larger neighbour when the neighbour's motion explains its pixels
   // within this ratio (and slack, gray levels per frame) of its own motion.
   double explained_ratio = 1.1;
@@ -49,7 +63,8 @@ struct RefineOptions {
 };
 
 /// Re-assigns the pixels of `links` (and the unassigned pixels in `unassigned`, CV_8U,
-/// may be empty) between the links, then re-estimates the motions. Links left with less
+/// may be empty) between the links, sets aside the pixels no link explains (see
+/// set_aside_ratio), then re-estimates the motions. Links left with less
 /// than half of `min_area` are dropped, and a link a larger neighbour's motion explains as well
 /// as its own is merged into it. Returns how many pixels changed link.
 long refine_link_supports(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,

@@ -53,6 +53,57 @@ JointCandidate reversed(JointCandidate c) {
   return c;
 }
 
+// Whether `to` is reached from `from` in the forest `edges` without its edge `skip`.
+bool connected_without(const std::vector<JointCandidate>& edges, std::size_t skip, int from, int to, int link_count) {
+  std::vector<bool> seen(link_count, false);
+  std::vector<int> stack = {from};
+  seen[from] = true;
+  while (!stack.empty()) {
+    const int u = stack.back();
+    stack.pop_back();
+    if (u == to) return true;
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      if (e == skip || (edges[e].a != u && edges[e].b != u)) continue;
+      const int v = edges[e].a == u ? edges[e].b : edges[e].a;
+      if (!seen[v]) seen[v] = true, stack.push_back(v);
+    }
+  }
+  return false;
+}
+
+// TreeParams::same_joint_px: each spanning edge whose shared link has a candidate to
+// another link at the same point, far more coincident, gives way to it when the swap
+// keeps the forest a forest (the other link is on the edge's far side). Returns how many.
+int give_shared_joints_to_the_coincident_pair(int link_count, const std::vector<const JointCandidate*>& order,
+                                              const TreeParams& params, std::vector<JointCandidate>* spanning) {
+  if (params.same_joint_px <= 0 || params.same_joint_coincidence_ratio <= 0) return 0;
+  int swapped = 0;
+  for (std::size_t e = 0; e < spanning->size(); ++e) {
+    const JointCandidate& edge = (*spanning)[e];
+    const JointCandidate* best = nullptr;
+    for (const JointCandidate* c : order) {
+      const bool shares = (c->a == edge.a || c->b == edge.a || c->a == edge.b || c->b == edge.b);
+      const bool same_pair =
+          std::min(c->a, c->b) == std::min(edge.a, edge.b) && std::max(c->a, c->b) == std::max(edge.a, edge.b);
+      if (!shares || same_pair || norm(c->position - edge.position) > params.same_joint_px) continue;
+      if (!(c->coincidence_px < params.same_joint_coincidence_ratio * edge.coincidence_px)) continue;
+      if (best && best->coincidence_px <= c->coincidence_px) continue;
+      // The shared link keeps its joint; the candidate's other end must lie across the cut.
+      const int shared = (c->a == edge.a || c->b == edge.a) ? edge.a : edge.b;
+      const int other = c->a == shared ? c->b : c->a;
+      const int across = edge.a == shared ? edge.b : edge.a;
+      if (connected_without(*spanning, e, shared, other, link_count)) continue;
+      if (!connected_without(*spanning, e, across, other, link_count)) continue;
+      best = c;
+    }
+    if (best) {
+      (*spanning)[e] = *best;
+      ++swapped;
+    }
+  }
+  return swapped;
+}
+
 }  // namespace
 
 KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& candidates, const TreeParams& params,
@@ -76,6 +127,7 @@ KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& cand
     if (sets.unite(c->a, c->b)) spanning.push_back(*c);
     if (static_cast<int>(spanning.size()) == link_count - 1) break;
   }
+  give_shared_joints_to_the_coincident_pair(link_count, order, params, &spanning);
 
   // Pruning. The median is taken over the whole spanning forest before any edge is removed,
   // as the paper compares "all edges of the tree with the median of all confidences of the tree".

@@ -35,6 +35,18 @@ struct TreeParams {
   /// edges that survived the log-confidence floor had 1.1-5.6 px (a swaying torso against
   /// the background, 5.6 px). 3 px leaves room for real footage.
   double max_coincidence_px = 3.0;
+  /// One joint, two parents: a tree edge (a, b) is replaced by a candidate (c, b) at the
+  /// same point (within same_joint_px) whose coincidence error is under
+  /// same_joint_coincidence_ratio of the edge's, when that keeps a tree. If b turned about
+  /// one point relative to both a and c, c turned about it relative to a as well: where c
+  /// has its own joint to a elsewhere, that is only c moving little, and the pair whose
+  /// motions agree on the point is the one joined there. The confidence cannot tell, since
+  /// the background's support puts any point within its reach: zoom seed 2's forearm was
+  /// the background's child at its elbow (d 1.23 px) rather than the upper arm's (d 0.05),
+  /// and tracked with that tree the elbow stayed where the background carried it, 24 px
+  /// off. 0 turns it off.
+  double same_joint_px = 3.0;
+  double same_joint_coincidence_ratio = 0.5;
 };
 
 /// Links and the joints between them, as a forest: one tree per connected component.

@@ -121,16 +121,21 @@ TEST_P(AcquireScene, MeetsTheIssueTarget) {
 INSTANTIATE_TEST_SUITE_P(
     Scenes, AcquireScene,
     ::testing::Values(
-        // The issue asks a mean of 1.5 px; 0.5 px holds what the joints from the supports'
-        // insides and the pinned middle links reach (0.11 / 0.13 / 0.45 / 0.04 px; with the
-        // rims 0.20 / 0.16 / 0.93 / 0.39).
-        SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 0.5, true},
-        SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 0.5, true},
-        SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 0.5, true},
-        SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 0.5, true},
+        // The issue asks a mean of 1.5 px; 0.3 px holds what the joints from the supports'
+        // insides, the pinned middle links and the supports with what no motion explains
+        // set aside reach (0.15 / 0.13 / 0.09 / 0.05 px; 0.11 / 0.13 / 0.45 / 0.04 with
+        // nothing set aside, 0.20 / 0.16 / 0.93 / 0.39 with the rims too).
+        SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 0.3, true},
+        SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 0.3, true},
+        SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 0.3, true},
+        SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 0.3, true},
         // Same sleeve: 4 of 4 is the issue's target; 3 px keeps the joints honest.
         SceneCase{"same_sleeve_seed1", {"upper-body", "--same-sleeve"}, 4, 3.0, 0, false},
         SceneCase{"same_sleeve_seed2", {"upper-body", "--same-sleeve", "--seed", "2"}, 4, 3.0, 0, false},
+        // The left upper arm held a triangle of the tile below it, which it covers as it
+        // swings down, and the shoulder end of its sleeve was the background's: the
+        // shoulder was pruned until that triangle was set aside (RefineOptions), now 0.02 px.
+        SceneCase{"same_sleeve_seed3", {"upper-body", "--same-sleeve", "--seed", "3"}, 4, 3.0, 0, false},
         SceneCase{"same_sleeve_seed4", {"upper-body", "--same-sleeve", "--seed", "4"}, 4, 3.0, 0, false},
         SceneCase{"walker_leg_seed1", {"walker-leg"}, 1, 2.0, 0, false},
         SceneCase{"walker_leg_seed2", {"walker-leg", "--seed", "2"}, 1, 2.0, 0, false},

@@ -83,6 +83,9 @@ INSTANTIATE_TEST_SUITE_P(Scenes, TrackScene,
                          ::testing::Values(TrackCase{"upper_body", {"upper-body", "--frames", "300"}, 2.5},
                                            TrackCase{"arm", {"arm", "--frames", "300"}, 2.5},
                                            TrackCase{"zoom", {"zoom", "--frames", "300"}, 4.0},
+                                           // The forearm hung on the background at its elbow
+                                           // (TreeParams::same_joint_px): the elbow 24 px off.
+                                           TrackCase{"zoom_seed2", {"zoom", "--frames", "300", "--seed", "2"}, 4.0},
                                            TrackCase{"walker_leg", {"walker-leg", "--frames", "300"}, 4.0}),
                          [](const ::testing::TestParamInfo<TrackCase>& i) { return std::string(i.param.name); });
 

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 // Refining supports over the whole window: a patch of background that a link's support
-// took in goes back to the background, pixels left unassigned join the link whose
-// motion explains them, and two pieces of one body are merged into one link, even with
-// a gap between them; after the joints, pixels no link holds are adopted by the moving
-// links, the motions kept.
+// took in goes back to the background, a patch no motion explains is set aside, pixels
+// left unassigned join the link whose motion explains them, and two pieces of one body
+// are merged into one link, even with a gap between them; after the joints, pixels no
+// link holds are adopted by the moving links, the motions kept.
 #include "acquire/support_refine.h"
 
 #include <gtest/gtest.h>
@@ -45,6 +45,44 @@ TEST(SupportRefine, GivesBackgroundTheDiscTookInBack) {
   EXPECT_GT(Iou(links[0].mask, ~disc), 0.99);
   // The motions were re-estimated on the new supports and are still the true ones.
   EXPECT_LT(norm(links[1].motion.motion[29].apply(kCentre) - DiscMotion(29).apply(kCentre)), 0.3);
+}
+
+TEST(SupportRefine, SetsAsideWhatNoMotionExplains) {
+  // The disc's support has swallowed a band beside it that flickers (as background the
+  // disc covers and uncovers does, to both motions): neither the disc's motion nor the
+  // background's explains it, so it is the disc's by no evidence, and kept, it would
+  // drag the disc's motion.
+  FrameWindow w = Render(Affine2::identity(), true);
+  const cv::Mat disc = TrueDisc();
+  cv::Mat band = cv::Mat::zeros(disc.size(), CV_8U);
+  band(cv::Rect(static_cast<int>(kCentre.x + kRadius), static_cast<int>(kCentre.y) - 15, 14, 30)).setTo(255);
+  cv::RNG rng(7);
+  for (int t = 0; t < kFrames; ++t) {
+    cv::Mat noise(disc.size(), CV_8U);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    noise.copyTo(w.gray[t], band);
+    cv::Mat noise3;
+    cv::cvtColor(noise, noise3, cv::COLOR_GRAY2BGR);
+    noise3.copyTo(w.rgb[t], band);
+  }
+  const std::vector<Link> before = {StillLink(~(disc | band), w), DiscLink(disc | band, w)};
+  std::vector<Link> links = before;
+  refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
+  ASSERT_EQ(links.size(), 2u);
+  const int n = cv::countNonZero(band);
+  EXPECT_LT(cv::countNonZero(links[1].mask & band), n / 10) << n << " px in the band";
+  // The background takes the band's edge, where the averaging box reaches its own pixels
+  // (measured: 54 of 420 px).
+  EXPECT_LT(cv::countNonZero(links[0].mask & band), n / 4);
+  EXPECT_GT(Iou(links[1].mask, disc), 0.95);
+  EXPECT_LT(norm(links[1].motion.motion[29].apply(kCentre) - DiscMotion(29).apply(kCentre)), 0.3);
+  // With nothing set aside the band stays with the disc.
+  RefineOptions keep;
+  keep.set_aside_ratio = 0;
+  links = before;
+  refine_link_supports(w, kRef, 400, keep, LinkMotionOptions{}, cv::Mat(), &links);
+  ASSERT_EQ(links.size(), 2u);
+  EXPECT_GT(cv::countNonZero(links[1].mask & band), n / 2) << n << " px in the band";
 }
 
 TEST(SupportRefine, UnassignedPixelsJoinTheLinkThatExplainsThem) {

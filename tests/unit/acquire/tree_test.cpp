@@ -159,6 +159,36 @@ TEST(BuildTree, AnEdgeWithLargeCoincidenceIsNeverAJoint) {
   EXPECT_EQ(build_tree(3, c, TreeParams{}, 0).parent, (std::vector<int>{-1, 0, 1}));
 }
 
+// Background 0, upper arm 1, forearm 2, the upper arm turning little: the forearm's
+// elbow is a candidate with the background too, at the same point, more confident (the
+// background's support reaches everywhere) but 25 times less coincident.
+std::vector<JointCandidate> ElbowSeenFromTwoParents(double background_elbow_offset_px) {
+  std::vector<JointCandidate> c = {edge(0, 1, -2.0), edge(0, 2, -5.0), edge(1, 2, -7.0)};
+  c[0].position = {100, 100};
+  c[0].coincidence_px = 0.01;
+  c[1].position = Vec2{180, 150} + Vec2{background_elbow_offset_px, 0};
+  c[1].coincidence_px = 1.23;
+  c[2].position = {180.4, 149};
+  c[2].coincidence_px = 0.05;
+  return c;
+}
+
+TEST(BuildTree, AJointSeenFromTwoParentsGoesToTheMoreCoincidentPair) {
+  const KinematicTree t = build_tree(3, ElbowSeenFromTwoParents(0), TreeParams{}, 0);
+  EXPECT_EQ(t.parent, (std::vector<int>{-1, 0, 1}));
+  EXPECT_EQ(edge_set(t.joints), (std::set<Pair>{{0, 1}, {1, 2}}));
+  // Off, the maximum spanning tree hangs the forearm on the background.
+  TreeParams off;
+  off.same_joint_coincidence_ratio = 0;
+  EXPECT_EQ(build_tree(3, ElbowSeenFromTwoParents(0), off, 0).parent, (std::vector<int>{-1, 0, 0}));
+  // Two different points are two joints: the stronger stays.
+  EXPECT_EQ(build_tree(3, ElbowSeenFromTwoParents(8), TreeParams{}, 0).parent, (std::vector<int>{-1, 0, 0}));
+  // Nor does a candidate of nearly the same coincidence take the edge.
+  std::vector<JointCandidate> close = ElbowSeenFromTwoParents(0);
+  close[2].coincidence_px = 0.8;
+  EXPECT_EQ(build_tree(3, close, TreeParams{}, 0).parent, (std::vector<int>{-1, 0, 0}));
+}
+
 TEST(BuildTree, TheFloorAppliesUnderTheMedianRuleToo) {
   // All edges are weak and alike, so the median rule keeps them; the floor still cuts one.
   const std::vector<JointCandidate> c{edge(0, 1, -24.0), edge(1, 2, -25.0), edge(2, 3, -26.0), edge(3, 4, -19.0)};
