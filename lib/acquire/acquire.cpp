@@ -369,6 +369,8 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
       if (refine_link_supports(w, ref, min_area, refine, o.link_motion, unassigned, &r.links) > 0) tidy();
     }
   }
+  // A piece of background a limb swept over, which no motion explains, is no limb.
+  if (o.refine.rounds > 0) drop_unexplained_limbs(w, ref, refine, &r.links);
   if (r.links.size() < 2)
     return fail(std::move(r), Failure::kNoRelativeMotion,
                 "fewer than two regions moved differently: move your arms relative to your body");

@@ -193,6 +193,38 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
   return changed_total;
 }
 
+int drop_unexplained_limbs(const FrameWindow& w, int ref, const RefineOptions& o, std::vector<Link>* links) {
+  if (o.drop_ratio <= 0) return 0;
+  std::vector<double> cost(links->size(), -1.0), limbs;
+  for (std::size_t i = 0; i < links->size(); ++i) {
+    const Link& l = (*links)[i];
+    if (cv::countNonZero(l.mask) > o.adopt_max_link_share * l.mask.total()) continue;
+    std::vector<int> frames;
+    for (int t = 0; t < w.size(); t += std::max(1, o.frame_step))
+      if (t != ref && l.motion.valid[t]) frames.push_back(t);
+    if (frames.size() < 4) continue;
+    cost[i] = mean_residual(w, ref, l.mask, l.motion, frames, o.cap);
+    if (std::isfinite(cost[i])) limbs.push_back(cost[i]);
+  }
+  if (limbs.size() < 3) return 0;
+  std::nth_element(limbs.begin(), limbs.begin() + limbs.size() / 2, limbs.end());
+  const double median = limbs[limbs.size() / 2], above = std::max(o.drop_floor, o.drop_ratio * median);
+  std::vector<Link> kept;
+  for (std::size_t i = 0; i < links->size(); ++i) {
+    const Link& l = (*links)[i];
+    if (std::isfinite(cost[i]) && cost[i] > above) {
+      tracef(o.trace,
+             "refine: link %zu (%.0f px at (%.0f, %.0f)) costs %.1f under its motion, the limbs' median %.1f: dropped",
+             i, l.shape.area, l.shape.mean.x, l.shape.mean.y, cost[i], median);
+      continue;
+    }
+    kept.push_back(l);
+  }
+  const int dropped = static_cast<int>(links->size() - kept.size());
+  *links = std::move(kept);
+  return dropped;
+}
+
 long adopt_orphan_pixels(const FrameWindow& w, int ref, const RefineOptions& o, std::vector<Link>* links) {
   if (o.rounds <= 0 || links->empty()) return 0;
   const int L = static_cast<int>(links->size());

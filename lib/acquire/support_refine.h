@@ -43,6 +43,14 @@ struct RefineOptions {
   // background and the shoulder was pruned). 0 turns it off.
   double set_aside_ratio = 3.0;
   double set_aside_floor = 12.0;
+  // A limb (a link of at most adopt_max_link_share) whose own motion explains its support
+  // over drop_ratio times worse than the limbs' median, and over drop_floor gray levels
+  // per frame, is dropped (drop_unexplained_limbs): a piece of background a limb sweeps
+  // over, split off because no motion explains it, made a spurious joint (arm seed 3 and
+  // zoom seed 3: 8.0 and 6.9 against the limbs' 1.2; the true limbs of the scene matrix
+  // are within 1.44 times the median). 0 turns it off.
+  double drop_ratio = 2.5;
+  double drop_floor = 4.0;
   // A link is part of a larger neighbour when the neighbour's motion explains its pixels
   // within this ratio (and slack, gray levels per frame) of its own motion.
   double explained_ratio = 1.1;
@@ -69,6 +77,11 @@ struct RefineOptions {
 /// as its own is merged into it. Returns how many pixels changed link.
 long refine_link_supports(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,
                           const LinkMotionOptions& motion_options, const cv::Mat& unassigned, std::vector<Link>* links);
+
+/// Drops the limbs that their own motions explain far worse than the others (see
+/// drop_ratio); needs at least three limbs. Their pixels are then held by no link. Returns
+/// how many were dropped.
+int drop_unexplained_limbs(const FrameWindow& w, int ref, const RefineOptions& o, std::vector<Link>* links);
 
 /// The last word on the supports, once the joints are estimated: each pixel that no link
 /// holds goes to the link whose motion explains it best over the window (judged as the

@@ -123,7 +123,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         // The issue asks a mean of 1.5 px; 0.3 px holds what the joints from the supports'
         // insides, the pinned middle links and the supports with what no motion explains
-        // set aside reach (0.15 / 0.13 / 0.09 / 0.05 px; 0.11 / 0.13 / 0.45 / 0.04 with
+        // set aside reach (0.08 / 0.13 / 0.09 / 0.05 px; 0.11 / 0.13 / 0.45 / 0.04 with
         // nothing set aside, 0.20 / 0.16 / 0.93 / 0.39 with the rims too).
         SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 0.3, true},
         SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 0.3, true},

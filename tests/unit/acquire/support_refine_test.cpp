@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Refining supports over the whole window: a patch of background that a link's support
-// took in goes back to the background, a patch no motion explains is set aside, pixels
-// left unassigned join the link whose motion explains them, and two pieces of one body
-// are merged into one link, even with a gap between them; after the joints, pixels no
-// link holds are adopted by the moving links, the motions kept.
+// took in goes back to the background, a patch no motion explains is set aside (and a
+// limb no motion explains is dropped), pixels left unassigned join the link whose
+// motion explains them, and two pieces of one body are merged into one link, even with
+// a gap between them; after the joints, pixels no link holds are adopted by the moving
+// links, the motions kept.
 #include "acquire/support_refine.h"
 
 #include <gtest/gtest.h>
@@ -83,6 +84,38 @@ TEST(SupportRefine, SetsAsideWhatNoMotionExplains) {
   refine_link_supports(w, kRef, 400, keep, LinkMotionOptions{}, cv::Mat(), &links);
   ASSERT_EQ(links.size(), 2u);
   EXPECT_GT(cv::countNonZero(links[1].mask & band), n / 2) << n << " px in the band";
+}
+
+TEST(SupportRefine, DropsALimbNoMotionExplains) {
+  // Three limbs: the disc's two halves, which its motion explains, and a flickering band
+  // beside it (a piece of background a limb swept over, split off on its own).
+  FrameWindow w = Render(Affine2::identity(), true);
+  const cv::Mat disc = TrueDisc();
+  cv::Mat left = disc.clone();
+  left(cv::Rect(static_cast<int>(kCentre.x), 0, kW - static_cast<int>(kCentre.x), kH)).setTo(0);
+  cv::Mat band = cv::Mat::zeros(disc.size(), CV_8U);
+  band(cv::Rect(static_cast<int>(kCentre.x + kRadius) + 4, static_cast<int>(kCentre.y) - 15, 14, 30)).setTo(255);
+  cv::RNG rng(11);
+  for (int t = 0; t < kFrames; ++t) {
+    cv::Mat noise(disc.size(), CV_8U);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    noise.copyTo(w.gray[t], band);
+  }
+  const std::vector<Link> before = {StillLink(~(disc | band), w), DiscLink(left, w), DiscLink(disc & ~left, w),
+                                    StillLink(band, w)};
+  std::vector<Link> links = before;
+  EXPECT_EQ(drop_unexplained_limbs(w, kRef, RefineOptions{}, &links), 1);
+  ASSERT_EQ(links.size(), 3u);
+  EXPECT_EQ(cv::countNonZero(links[1].mask != left), 0);
+  EXPECT_EQ(cv::countNonZero(links[2].mask != (disc & ~left)), 0);
+  // Off, or with two limbs only (no median to judge by), nothing is dropped.
+  RefineOptions off;
+  off.drop_ratio = 0;
+  links = before;
+  EXPECT_EQ(drop_unexplained_limbs(w, kRef, off, &links), 0);
+  links = {before[0], before[1], before[3]};
+  EXPECT_EQ(drop_unexplained_limbs(w, kRef, RefineOptions{}, &links), 0);
+  EXPECT_EQ(links.size(), 3u);
 }
 
 TEST(SupportRefine, UnassignedPixelsJoinTheLinkThatExplainsThem) {
