@@ -117,6 +117,11 @@ Vec2 point_to_level(Vec2 p, int level) {
   return {(p.x + 0.5) * s - 0.5, (p.y + 0.5) * s - 0.5};
 }
 
+// Link i's pin, nullptr when it has none.
+const LinkPin* pin_of(const std::vector<LinkPin>& pins, int i) {
+  return i < static_cast<int>(pins.size()) && pins[i].parent ? &pins[i] : nullptr;
+}
+
 bool pinned_at(const LinkPin& pin, int t) {
   return t < static_cast<int>(pin.parent->valid.size()) && t < static_cast<int>(pin.parent->motion.size()) &&
          pin.parent->valid[t];
@@ -214,7 +219,7 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
         Walk& wk = walks[i];
         Affine2 m = predicted[i];
         RegistrationOptions ro = o.registration;
-        const LinkPin* pin = i < static_cast<int>(pins.size()) && pins[i].parent ? &pins[i] : nullptr;
+        const LinkPin* pin = pin_of(pins, i);
         if (pin && pinned_at(*pin, t)) {
           // Start where the parent puts the joint; the registration keeps it there.
           const Vec2 want = pin->parent->motion[t].apply(pin->point), got = m.apply(pin->point);
@@ -254,7 +259,7 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
       std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
       limit = 3.5 * std::max(2.0, sorted[sorted.size() / 2]);
     }
-    const LinkPin* pin = i < static_cast<int>(pins.size()) && pins[i].parent ? &pins[i] : nullptr;
+    const LinkPin* pin = pin_of(pins, i);
     for (int t = 0; t < T; ++t)
       if (t != ref)
         (*links)[i].motion.valid[t] =

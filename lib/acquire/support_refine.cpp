@@ -19,11 +19,23 @@ struct LinkCost {
   cv::Mat mean;  // CV_32F, roi-sized
 };
 
-LinkCost link_cost(const FrameWindow& w, int ref, const Link& link, const cv::Mat& candidates, const RefineOptions& o) {
-  LinkCost c;
+// The frames a link's motion is judged on: every frame_step-th but the reference, where
+// the motion is known.
+std::vector<int> compared_frames(const FrameWindow& w, int ref, const MotionTrack& m, const RefineOptions& o) {
   std::vector<int> frames;
   for (int t = 0; t < w.size(); t += std::max(1, o.frame_step))
-    if (t != ref && link.motion.valid[t]) frames.push_back(t);
+    if (t != ref && m.valid[t]) frames.push_back(t);
+  return frames;
+}
+
+// A moving part (not the background): a link of at most adopt_max_link_share of the picture.
+bool is_limb(const Link& l, const RefineOptions& o) {
+  return cv::countNonZero(l.mask) <= o.adopt_max_link_share * l.mask.total();
+}
+
+LinkCost link_cost(const FrameWindow& w, int ref, const Link& link, const cv::Mat& candidates, const RefineOptions& o) {
+  LinkCost c;
+  const std::vector<int> frames = compared_frames(w, ref, link.motion, o);
   if (frames.size() < 4) return c;
   c.roi = grown(cv::boundingRect(link.mask), o.grow, link.mask.size());
   const ResidualMaps r = residual_maps(w, ref, candidates, c.roi, link.motion, frames, o.cap, o.cap);
@@ -49,9 +61,7 @@ float cost_at(const LinkCost& c, int x, int y) {
 // for the background, a link of over adopt_max_link_share of the picture.
 float set_aside_above(const Link& link, const LinkCost& cost, const RefineOptions& o) {
   const float never = std::numeric_limits<float>::infinity();
-  if (o.set_aside_ratio <= 0 || cost.mean.empty() ||
-      cv::countNonZero(link.mask) > o.adopt_max_link_share * link.mask.total())
-    return never;
+  if (o.set_aside_ratio <= 0 || cost.mean.empty() || !is_limb(link, o)) return never;
   std::vector<float> own;
   const cv::Mat mask = link.mask(cost.roi);
   for (int y = 0; y < cost.roi.height; ++y)
@@ -198,10 +208,8 @@ int drop_unexplained_limbs(const FrameWindow& w, int ref, const RefineOptions& o
   std::vector<double> cost(links->size(), -1.0), limbs;
   for (std::size_t i = 0; i < links->size(); ++i) {
     const Link& l = (*links)[i];
-    if (cv::countNonZero(l.mask) > o.adopt_max_link_share * l.mask.total()) continue;
-    std::vector<int> frames;
-    for (int t = 0; t < w.size(); t += std::max(1, o.frame_step))
-      if (t != ref && l.motion.valid[t]) frames.push_back(t);
+    if (!is_limb(l, o)) continue;
+    const std::vector<int> frames = compared_frames(w, ref, l.motion, o);
     if (frames.size() < 4) continue;
     cost[i] = mean_residual(w, ref, l.mask, l.motion, frames, o.cap);
     if (std::isfinite(cost[i])) limbs.push_back(cost[i]);
@@ -249,8 +257,7 @@ long adopt_orphan_pixels(const FrameWindow& w, int ref, const RefineOptions& o, 
   long total = 0;
   for (int i = 0; i < L; ++i) {
     Link& l = (*links)[i];
-    if (cv::countNonZero(l.mask) > o.adopt_max_link_share * l.mask.total()) continue;
-    if (cv::countNonZero(adopted[i]) == 0) continue;
+    if (!is_limb(l, o) || cv::countNonZero(adopted[i]) == 0) continue;
     // Adopted pixels count only where they join the link: its largest piece, the one
     // that holds its old support.
     const cv::Mat grown_mask = largest_component(l.mask | adopted[i], &l.mask);
