@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
-# The acquisition issue's scene matrix: every scene of `marionette synth` (and the
+# The acquisition's scene matrix: every scene of `marionette synth` (and the
 # same-sleeve and noisy upper-body variants) on seeds 1-4, 60 frames each, acquired
 # with the defaults and scored with `marionette eval`. Prints one line per case:
 #   CASE  SEED  SECONDS  eval's summary (joints found, spurious, mean Delta at the
@@ -11,9 +11,12 @@
 #
 #   tools/acquire_matrix.sh [OUT] [extra acquire options...]
 # MARIONETTE_BIN=path (from where the script is called) runs another build of the CLI,
-# to compare two builds on one tree.
+# to compare two builds on one tree. RESULTS=FILE (e.g. docs/results.md) also appends
+# the table to FILE as a section with the date and commit (tools/append_results.sh).
 set -euo pipefail
+COMMAND="${MARIONETTE_BIN:+MARIONETTE_BIN=$MARIONETTE_BIN }tools/acquire_matrix.sh${*:+ $*}"
 [ -n "${MARIONETTE_BIN:-}" ] && MARIONETTE_BIN=$(realpath "$MARIONETTE_BIN")
+[ -n "${RESULTS:-}" ] && RESULTS=$(realpath -m "$RESULTS")
 cd "$(dirname "$0")/.."
 OUT=${1:-build/acquire-matrix}
 shift || true
@@ -47,12 +50,23 @@ export -f run_case
 export OUT BIN
 export ACQUIRE_OPTIONS="$*"
 
-for seed in 1 2 3 4; do
-  echo "upper-body $seed upper-body"
-  echo "same-sleeve $seed upper-body --same-sleeve"
-  echo "walker-leg $seed walker-leg"
-  echo "arm $seed arm"
-  echo "sway $seed sway"
-  echo "zoom $seed zoom"
-  echo "noisy-upper-body $seed upper-body --noise 6 --jpeg 70"
-done | xargs -P 2 -L 1 bash -c 'run_case "$@"' _ | sort -s -k1,1 -k3,3
+matrix() {
+  for seed in 1 2 3 4; do
+    echo "upper-body $seed upper-body"
+    echo "same-sleeve $seed upper-body --same-sleeve"
+    echo "walker-leg $seed walker-leg"
+    echo "arm $seed arm"
+    echo "sway $seed sway"
+    echo "zoom $seed zoom"
+    echo "noisy-upper-body $seed upper-body --noise 6 --jpeg 70"
+  done | xargs -P 2 -L 1 bash -c 'run_case "$@"' _ | sort -s -k1,1 -k3,3
+}
+
+if [ -n "${RESULTS:-}" ]; then
+  table=$(mktemp)
+  trap 'rm -f "$table"' EXIT
+  matrix | tee "$table"
+  tools/append_results.sh "$RESULTS" "tools/acquire_matrix.sh" "$COMMAND" <"$table"
+else
+  matrix
+fi

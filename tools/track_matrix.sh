@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
-# The tracking figures of the README: 300-frame scenes of `marionette synth`, each
-# tracked (`marionette track`) with the model acquired on its first 60 frames (the
-# defaults), scored with `marionette eval`. Prints one line per case:
+# The tracking matrix (its figures: docs/results.md): 300-frame scenes of `marionette
+# synth`, each tracked (`marionette track`) with the model acquired on its first 60
+# frames (the defaults), scored with `marionette eval`. Prints one line per case:
 #   CASE  SEED  eval's Mean(Delta) row (per joint, over every tracked frame) | eval's
 #   summary | how many frames were in each tracker state
 # or the step that failed. Two cases run at a time (this machine has two cores). Output
@@ -10,9 +10,12 @@
 #
 #   tools/track_matrix.sh [OUT]
 # MARIONETTE_BIN=path (from where the script is called) runs another build of the CLI,
-# to compare two builds on one tree.
+# to compare two builds on one tree. RESULTS=FILE (e.g. docs/results.md) also appends
+# the table to FILE as a section with the date and commit (tools/append_results.sh).
 set -euo pipefail
+COMMAND="${MARIONETTE_BIN:+MARIONETTE_BIN=$MARIONETTE_BIN }tools/track_matrix.sh${*:+ $*}"
 [ -n "${MARIONETTE_BIN:-}" ] && MARIONETTE_BIN=$(realpath "$MARIONETTE_BIN")
+[ -n "${RESULTS:-}" ] && RESULTS=$(realpath -m "$RESULTS")
 cd "$(dirname "$0")/.."
 OUT=${1:-build/track-matrix}
 BIN=${MARIONETTE_BIN:-build/bin/marionette}
@@ -39,6 +42,17 @@ run_case() {  # SCENE SEED
 export -f run_case
 export OUT BIN
 
-for c in "upper-body 1" "upper-body 2" "upper-body 3" "upper-body 4" "arm 1" "arm 2" "zoom 1" "zoom 2" "walker-leg 1"; do
-  echo "$c"
-done | xargs -P 2 -L 1 bash -c 'run_case "$@"' _ | sort -s -k1,1 -k3,3
+matrix() {
+  for c in "upper-body 1" "upper-body 2" "upper-body 3" "upper-body 4" "arm 1" "arm 2" "zoom 1" "zoom 2" "walker-leg 1"; do
+    echo "$c"
+  done | xargs -P 2 -L 1 bash -c 'run_case "$@"' _ | sort -s -k1,1 -k3,3
+}
+
+if [ -n "${RESULTS:-}" ]; then
+  table=$(mktemp)
+  trap 'rm -f "$table"' EXIT
+  matrix | tee "$table"
+  tools/append_results.sh "$RESULTS" "tools/track_matrix.sh" "$COMMAND" <"$table"
+else
+  matrix
+fi
