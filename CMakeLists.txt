@@ -46,7 +46,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)
 # libpng codes the model's link textures and libjpeg-turbo the MJPEG camera frames inside
-# the library, which must not depend on OpenCV's imgcodecs (DESIGN.md, layout).
+# the library, which must not depend on OpenCV's imgcodecs (docs/design.md, "Layout").
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 

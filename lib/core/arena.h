@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // A fixed arena: one block, sized at create time, from which everything the
-// per-frame path needs is carved (DESIGN.md "Real-time and memory rules").
+// per-frame path needs is carved (docs/design.md, "Real-time and memory rules").
 //
 // Allocation is a pointer bump, never a call to malloc, and never frees one piece:
 // the arena is rewound as a whole (to a mark or to empty). When it is exhausted it

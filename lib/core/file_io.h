@@ -34,7 +34,7 @@ Status write_file_atomic(const std::string& path, const void* data, std::size_t 
 /// reason in *error; a file system that cannot fsync a directory (EINVAL) counts as done.
 Status sync_directory(const std::string& dir, std::string* error);
 
-/// A recording's frames directory (DESIGN.md "recorded input"): the image files
+/// A recording's frames directory (docs/design.md, "Recorded input"): the image files
 /// (*.png, *.jpg, *.jpeg, any case) directly in `dir`, sorted by name; [] when none or
 /// when `dir` cannot be read.
 std::vector<std::string> list_frame_files(const std::string& dir);

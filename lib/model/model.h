@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The articulated "cardboard" model (paper Sect. 4-5): links with their support in
 // the reference frame, and joints between pairs of links forming a tree.
-// Its file form is model.json (DESIGN.md, "Model file"); see model_io.h.
+// Its file form is model.json (docs/design.md, "Model file"); see model_io.h.
 #pragma once
 
 #include <cstdint>

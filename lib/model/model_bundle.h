@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
-// A model with its link textures (DESIGN.md "Model file": model.json plus one RGBA PNG
+// A model with its link textures (docs/design.md, "Model file": model.json plus one RGBA PNG
 // per link beside it), read and written by the library itself. The tools, the C API
 // and the daemon all go through here, so there is one reader and one writer of the
-// sidecars, and none of them needs OpenCV's imgcodecs (tools-only, DESIGN.md layout):
+// sidecars, and none of them needs OpenCV's imgcodecs (tools-only: docs/design.md, "Layout"):
 // PNGs are coded with libpng's simplified API and the bytes go through core/file_io.
 #pragma once
 

@@ -137,7 +137,7 @@ std::string model_to_json(const Model& m) {
                       {"y", k.position.y},
                       {"confidence", k.confidence},
                       {"coincidence_px", k.coincidence_px}});
-  // ordered_json keeps the key order of DESIGN.md, which makes files easy to read and diff.
+  // ordered_json keeps the key order of docs/design.md, "Model file", which makes files easy to read and diff.
   nlohmann::ordered_json j;
   j["format"] = "marionette-model";
   j["version"] = Model::kFormatVersion;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Reading and writing model.json (DESIGN.md "Model file", format "marionette-model",
+// Reading and writing model.json (docs/design.md, "Model file", format "marionette-model",
 // version 1). Writes are atomic (temporary file, fsync, rename) so that a crash
 // never leaves a half-written model; reads refuse foreign, newer or invalid files
 // with a reason instead of half-loading them.

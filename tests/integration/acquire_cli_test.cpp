@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// `marionette acquire` end to end: models from the synthetic scenes at the issue's
-// thresholds, and a clear reason (one line, non-zero exit, no model written) for
+// `marionette acquire` end to end: models from the synthetic scenes at the accuracy
+// targets below, and a clear reason (one line, non-zero exit, no model written) for
 // windows it cannot use.
 #include <gtest/gtest.h>
 
@@ -71,10 +71,9 @@ TEST(AcquireCli, BadWindowsGiveAReasonAndNoModel) {
   EXPECT_NE(k.err.find("--layers"), std::string::npos) << k.err;
 }
 
-// The issue's targets (paper Table 1 is 3.2 px mean at 640x480), one case per scene and
-// seed that reaches them today; every case is a regression test at the issue's own
-// threshold. The seeds and scenes that do not reach them yet are listed in the issue
-// notes, with what each finds.
+// The acquisition's accuracy targets (the paper's Table 1 is 3.2 px mean at 640x480), one
+// case per scene and seed; every case is a regression test at its target's threshold, or
+// a tighter one where the method reaches far better (docs/results.md has the figures).
 struct SceneCase {
   const char* name;
   std::vector<std::string> synth;  // after `synth`, before `--out`
@@ -121,20 +120,19 @@ TEST_P(AcquireScene, MeetsTheIssueTarget) {
 INSTANTIATE_TEST_SUITE_P(
     Scenes, AcquireScene,
     ::testing::Values(
-        // The issue asks a mean of 1.5 px; 0.3 px holds what the joints from the supports'
+        // The target is a mean of 1.5 px; 0.3 px holds what the joints from the supports'
         // insides, the pinned middle links and the supports with what no motion explains
-        // set aside reach (0.08 / 0.13 / 0.09 / 0.05 px; 0.11 / 0.13 / 0.45 / 0.04 with
-        // nothing set aside, 0.20 / 0.16 / 0.93 / 0.39 with the rims too).
+        // set aside reach.
         SceneCase{"upper_body_seed1", {"upper-body"}, 4, 3.0, 0.3, true},
         SceneCase{"upper_body_seed2", {"upper-body", "--seed", "2"}, 4, 3.0, 0.3, true},
         SceneCase{"upper_body_seed3", {"upper-body", "--seed", "3"}, 4, 3.0, 0.3, true},
         SceneCase{"upper_body_seed4", {"upper-body", "--seed", "4"}, 4, 3.0, 0.3, true},
-        // Same sleeve: 4 of 4 is the issue's target; 3 px keeps the joints honest.
+        // Same sleeve: 4 of 4 is the target; 3 px keeps the joints honest.
         SceneCase{"same_sleeve_seed1", {"upper-body", "--same-sleeve"}, 4, 3.0, 0, false},
         SceneCase{"same_sleeve_seed2", {"upper-body", "--same-sleeve", "--seed", "2"}, 4, 3.0, 0, false},
         // The left upper arm held a triangle of the tile below it, which it covers as it
         // swings down, and the shoulder end of its sleeve was the background's: the
-        // shoulder was pruned until that triangle was set aside (RefineOptions), now 0.02 px.
+        // shoulder was pruned until that triangle was set aside (RefineOptions).
         SceneCase{"same_sleeve_seed3", {"upper-body", "--same-sleeve", "--seed", "3"}, 4, 3.0, 0, false},
         SceneCase{"same_sleeve_seed4", {"upper-body", "--same-sleeve", "--seed", "4"}, 4, 3.0, 0, false},
         SceneCase{"walker_leg_seed1", {"walker-leg"}, 1, 2.0, 0, false},
@@ -154,14 +152,14 @@ INSTANTIATE_TEST_SUITE_P(
         SceneCase{"zoom_seed3", {"zoom", "--seed", "3"}, 2, 3.0, 0, false},
         SceneCase{"zoom_seed4", {"zoom", "--seed", "4"}, 2, 3.0, 0, false},
         SceneCase{"noisy_upper_body_seed1", {"upper-body", "--noise", "6", "--jpeg", "70"}, 4, 2.5, 0, false},
-        // The right upper arm slides along its plain sleeve here; held at the shoulder
-        // (pinned_joints.h) its elbow is 0.16 px off (3.64 px before), and with the slips
-        // set aside (JointParams::min_outlier_px) the shoulder 0.69 px (2.07 before).
+        // The right upper arm slides along its plain sleeve here: its elbow needs the arm
+        // held at the shoulder (pinned_joints.h), and its shoulder the slips set aside
+        // (the joints' min_outlier_px).
         SceneCase{
             "noisy_upper_body_seed2", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "2"}, 4, 2.5, 0, false},
         SceneCase{
             "noisy_upper_body_seed3", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "3"}, 4, 2.5, 0, false},
-        // The left elbow turns little here: 2.98 px with the supports' rims, 0.75 without.
+        // The left elbow turns little here: registered with the supports' rims it misses 2.5 px.
         SceneCase{
             "noisy_upper_body_seed4", {"upper-body", "--noise", "6", "--jpeg", "70", "--seed", "4"}, 4, 2.5, 0, false}),
     [](const ::testing::TestParamInfo<SceneCase>& i) { return std::string(i.param.name); });
@@ -169,7 +167,7 @@ INSTANTIATE_TEST_SUITE_P(
 // The real recording of ../shared/data (NTU RGB+D sample A001, a person raising a cup,
 // 1920x1080): cut to a 640x480 kiosk framing around the person, the window of the
 // drinking motion gives either a model or one line saying why not, never a crash, a
-// hang or a half-written model. What it finds is reported in the issue notes.
+// hang or a half-written model. What it finds is not scored: there is no ground truth.
 TEST(AcquireCli, RealRecordingGivesAModelOrAReason) {
   const std::string video = std::string(MN_SHARED_DIR) + "/data/video/ntu-rgbd-sample/S001C001P001R001A001_rgb.avi";
   if (!fs::exists(video)) GTEST_SKIP() << video << " is absent (../shared/data not here)";

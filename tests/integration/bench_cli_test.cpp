@@ -22,7 +22,7 @@ TEST(BenchCli, JsonHoldsMeasuredFiguresOnly) {
     const double v = j[key].get<double>();
     EXPECT_TRUE(std::isfinite(v) && v > 0.0) << key << " = " << v;
   }
-  // The tracker's frame loop allocates nothing (issue 4): the bench's own count says so too.
+  // The tracker's frame loop allocates nothing: the bench's own count says so too.
   ASSERT_TRUE(j.contains("allocs_per_frame"));
   EXPECT_EQ(j["allocs_per_frame"].get<double>(), 0.0);
   // Keys of later stages stay absent until they are measured.

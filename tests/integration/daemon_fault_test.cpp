@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// marionetted against the clients a kiosk really gets (DESIGN.md, "How it is tested":
+// marionetted against the clients a kiosk really gets (docs/design.md, "How it is tested":
 // sockets are tested with real clients, slow, malformed, many at once, disconnecting).
 // Real daemon processes replay a generated recording, real sockets, raw clients written
 // here: a client that never reads, 64 clients at once and a 65th refused, garbage, binary

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The daemon's soak, from the issue: "30 minutes of frames (54,000 at 30 fps) replayed as
+// The daemon's soak, as the kiosk's requirement states it: "30 minutes of frames (54,000 at 30 fps) replayed as
 // fast as possible with clients attached: zero allocations in the per-frame path after
 // warm-up, flat RSS, flat fd count, seq without gaps for a reading client". In process, so
 // that allocations can be counted: the daemon's own pieces (the C API's tracker, its

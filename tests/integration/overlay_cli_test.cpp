@@ -47,7 +47,7 @@ class OverlayCli : public ::testing::Test {
 };
 TempDir* OverlayCli::dir_ = nullptr;
 
-// A pose line as DESIGN.md shows it: every link of the model at its reference pose
+// A pose line as docs/design.md, "Pose stream" shows it: every link of the model at its reference pose
 // shifted by `dx`, one joint at `joint` and one tip at `tip`.
 std::string PoseLine(int seq, int frame, const json& model, double dx, cv::Point joint, cv::Point tip) {
   json links = json::array();

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// `marionette track` and `replay` end to end on generated sequences: the issue's
+// `marionette track` and `replay` end to end on generated sequences: the tracking
 // accuracy targets (300 frames, the model acquired from the first 60), LOST and
 // recovery across blanked frames, a pose for every frame from replay, and clear errors.
 #include <gtest/gtest.h>
@@ -84,19 +84,19 @@ INSTANTIATE_TEST_SUITE_P(Scenes, TrackScene,
                                            TrackCase{"arm", {"arm", "--frames", "300"}, 2.5},
                                            TrackCase{"zoom", {"zoom", "--frames", "300"}, 4.0},
                                            // The forearm hung on the background at its elbow
-                                           // (TreeParams::same_joint_px): the elbow 24 px off.
+                                           // until the tree's rule for a joint seen from two
+                                           // parents (same_joint_px).
                                            TrackCase{"zoom_seed2", {"zoom", "--frames", "300", "--seed", "2"}, 4.0},
                                            TrackCase{"walker_leg", {"walker-leg", "--frames", "300"}, 4.0}),
                          [](const ::testing::TestParamInfo<TrackCase>& i) { return std::string(i.param.name); });
 
 // Frames [first, first + count) of a 300-frame upper-body recording are blanked: the
-// tracker must report LOST during the blank, and be back within 30 frames of its end
-// (issue 4), to <= 2 px mean joint error over the frames of those 30 it tracks (the
-// issue asks 4 px). The frames it is still LOST in are not counted: their pose is the
-// last good one while the arms move on by 2 px a frame, so counting them measured how
-// many frames the search took to find the arm (1-7 here, a matter of its random draws:
-// a model whose right elbow moved by 0.01 px came back at 7 frames instead of 3), not
-// where the tracker put the joints once back (0.3-1.0 px mean either way).
+// tracker must report LOST during the blank, and be back within 30 frames of its end,
+// to <= 2 px mean joint error over the frames of those 30 it tracks (the target is 4 px).
+// The frames it is still LOST in are not counted: their pose is the last good one while
+// the arms move on by 2 px a frame, so counting them measured how many frames the
+// search took to find the arm, a matter of its random draws that a change of a hundredth
+// of a pixel in a joint moves, not where the tracker put the joints once back.
 void ExpectLostAndBackAfterBlank(int first, int count) {
   TempDir d("track_blank_" + std::to_string(first) + "_" + std::to_string(count));
   const int end = first + count;
@@ -155,7 +155,7 @@ TEST(Track, ReportsLostOnBlankedFramesAndIsBackWithin30) { ExpectLostAndBackAfte
 // A longer blank, and a later one (the arms have moved further from the last good pose
 // when the frames come back): before the tracker refined a search that had found every
 // link's inlier share but not its usual cost, instead of searching widely again, these
-// came back at 12.1 and 5.3 px.
+// came back pixels off.
 TEST(Track, IsBackWithin30AfterALongerBlank) { ExpectLostAndBackAfterBlank(150, 15); }
 TEST(Track, IsBackWithin30AfterALaterBlank) { ExpectLostAndBackAfterBlank(200, 8); }
 

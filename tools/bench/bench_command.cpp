@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The bench subcommand. Keys are only printed for what this build measures; absent
-// keys mean "not measured yet", never a made-up value (DESIGN.md).
+// keys mean "not measured yet", never a made-up value (docs/design.md, "Bench keys").
 //   convert_speedup_vs_scalar  Highway frame conversion vs its scalar reference (Google
 //                              Benchmark, 640x480 YUYV / NV12 / BGR24, geometric mean)
 //   warp_kernels_speedup_vs_scalar
@@ -458,7 +458,7 @@ int run_bench(int argc, char** argv) {
                 acq.seconds, acq.joints);
     std::printf("acquire_peak_mib           %.1f MiB (rise of peak RSS during acquisition)\n", acq.peak_mib);
     if (acq.tracked > 0) {
-      // MediaPipe Pose needs about 24 ms a frame at 640x480 on this kind of machine (the figure).
+      // The yardstick: MediaPipe Pose needs about 24 ms a frame at 640x480 on this kind of machine.
       std::printf(
           "track_fps                  %.0f frames/s (the acquired model, %d frames, one thread; %.1fx "
           "MediaPipe Pose's ~24 ms)\n",

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // `marionette bench [--json]`: speed and memory, each measured in this run on one core,
-// kernels as ratios against a baseline measured in the same run (DESIGN.md "CLI").
+// kernels as ratios against a baseline measured in the same run (docs/design.md, "Bench keys").
 #pragma once
 
 namespace mn::tools {

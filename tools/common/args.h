@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // A small command-line reader shared by every `marionette` subcommand: positional
 // arguments plus `--name value` / `--flag` options, with errors that name the
-// argument at fault (DESIGN.md: "one line naming the file or argument at fault").
+// argument at fault in one line (docs/design.md, "CLI").
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Recorded input (DESIGN.md): a directory of frames (sorted *.png / *.jpg / *.jpeg)
+// Recorded input (docs/design.md, "Recorded input"): a directory of frames (sorted *.png / *.jpg / *.jpeg)
 // or any video file OpenCV reads, delivered one BGR frame at a time with its
 // 0-based index. Problems (an empty directory, an unreadable frame, a frame whose
 // size differs from the first) are errors that name the file, never a crash.

@@ -115,7 +115,8 @@ std::string ground_truth_to_json(const GroundTruth& gt) {
   nlohmann::ordered_json j;
   j["width"] = gt.width;
   j["height"] = gt.height;
-  // Whole frame rates are written as integers, as in DESIGN.md's example ("fps":30).
+  // Whole frame rates are written as integers, as in the example of docs/design.md,
+  // "Recorded input" ("fps":30).
   if (gt.fps == std::floor(gt.fps) && gt.fps < 1e6)
     j["fps"] = static_cast<int>(gt.fps);
   else

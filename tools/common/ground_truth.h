@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// gt.json, the ground truth of a generated sequence (DESIGN.md "Recorded input"):
+// gt.json, the ground truth of a generated sequence (docs/design.md, "Recorded input"):
 // links, which of them move with the background, joints and each joint's image
 // position in every frame.
 #pragma once
@@ -33,7 +33,7 @@ struct GroundTruth {
 Status parse_ground_truth(const std::string& text, GroundTruth* out, std::string* error);
 /// Loads a file; *error starts with the path.
 Status load_ground_truth(const std::string& path, GroundTruth* out, std::string* error);
-/// The JSON text (schema of DESIGN.md, keys in its order).
+/// The JSON text (schema and key order of docs/design.md, "Recorded input").
 std::string ground_truth_to_json(const GroundTruth& gt);
 
 }  // namespace mn::tools

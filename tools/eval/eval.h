@@ -39,7 +39,7 @@ struct EvalReport {
 EvalReport evaluate(const GroundTruth& gt, const Model& model, const std::vector<PoseRecord>* poses,
                     double gate_px = 30.0);
 
-/// One JSON object with the keys of DESIGN.md (`marionette eval --json`).
+/// One JSON object with the keys of docs/design.md, "CLI" (`marionette eval --json`).
 std::string report_to_json(const EvalReport& r);
 /// The human-readable table, laid out like the paper's Table 1.
 std::string report_to_table(const EvalReport& r);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Reading a pose stream file (POSES.jsonl, DESIGN.md "Pose stream"): the joints of
+// Reading a pose stream file (POSES.jsonl, docs/design.md, "Pose stream"): the joints of
 // every `pose` message by frame (what eval scores), and its links, tips, state and
 // confidence when the message has them (what overlay draws). Other message types are
 // skipped.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// `marionette`, the host CLI: one subcommand per job (DESIGN.md "CLI").
+// `marionette`, the host CLI: one subcommand per job (docs/design.md, "CLI").
 // Usage errors exit 2, runtime errors exit 1; both print one line on stderr that
 // names the subcommand and the file or argument at fault.
 #include <cstdio>

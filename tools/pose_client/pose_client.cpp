@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// marionette-client: a small pose-stream client for marionetted (DESIGN.md, "Pose
+// marionette-client: a small pose-stream client for marionetted (docs/design.md, "Pose
 // stream"). Connects to unix:PATH or tcp:HOST:PORT, optionally sends one command line,
 // and prints every line it receives (or writes them to a file) until the daemon closes
 // the stream, a count of poses is reached, or a time runs out. What the README's first

@@ -13,7 +13,8 @@
 
 namespace mn::synth {
 
-/// The ground truth of `frames` frames of `scene` (gt.json's content, DESIGN.md): image
+/// The ground truth of `frames` frames of `scene` (gt.json's content, docs/design.md,
+/// "Recorded input"): image
 /// size, fps 30, links, static links, joints and every joint's position at every frame.
 tools::GroundTruth ground_truth(const Scene& scene, int frames);
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `marionette synth SCENE --out DIR ...`: writes a generated sequence with exact ground truth.
 //
-// Output (DESIGN.md "Recorded input"): DIR/frames/NNNN.png, DIR/gt.json, and the model a
+// Output (docs/design.md, "Recorded input"): DIR/frames/NNNN.png, DIR/gt.json, and the model a
 // perfect acquisition would produce at the reference frame, DIR/model_gt.json with its
 // link textures DIR/model_gt_link<id>.png.
 #pragma once

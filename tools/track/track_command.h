@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `marionette track INPUT --model MODEL.json --out POSES.jsonl`: follows a model through
-// recorded frames (lib/track) and writes the pose stream (DESIGN.md) to a file.
+// recorded frames (lib/track) and writes the pose stream (docs/design.md, "Pose stream") to a
+// file.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // `marionette synth`: the ground truth is exact (joints coincide, texels land where the
-// transforms say), output is deterministic, files keep the DESIGN.md schema, there is
+// transforms say), output is deterministic, files keep the schema of docs/design.md, "Recorded input", there is
 // enough joint motion to acquire from, and bad command lines fail cleanly.
 #include <gtest/gtest.h>
 #include <unistd.h>
