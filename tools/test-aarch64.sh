@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
-# The arm64 cross build and its tests under qemu-aarch64 (README, "ARM64"):
+# The arm64 cross build and its tests under qemu-aarch64 (docs/building.md, "ARM64:
+# cross build and tests under qemu"):
 #   1. installs the cross compiler, qemu-user and the arm64 packages
 #      (tools/install-deps.sh --aarch64: Debian multiarch, as root or with sudo),
 #   2. configures and builds preset aarch64 in build-aarch64/ (toolchain/aarch64-linux-gnu.cmake:
