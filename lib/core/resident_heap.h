@@ -3,9 +3,8 @@
 // pyramids, likelihood planes and residual maps of a few MiB each, hundreds of times;
 // with glibc's defaults most of them go back to the kernel when freed (munmap, or a trim
 // of the heap's top) and come back as fresh zeroed pages, one page fault per 4 KiB, on
-// the next allocation. On the virtual machines measured here a fault costs about 5 us:
-// `marionette bench` gave acquire_s 1.87-2.56 s with glibc's defaults and 1.37-1.81 s
-// with these settings, in alternating runs. The daemon and the CLI therefore keep freed
+// the next allocation. On a virtual machine those faults cost acquisition more than its
+// arithmetic (docs/results.md, "History"). The daemon and the CLI therefore keep freed
 // memory for their next allocation, as real-time Linux processes do (the RT wiki's
 // "HOWTO build a simple RT application" turns trimming and mmap off altogether; here
 // both are bounded). What stays resident is, per heap arena, at most what that arena had
