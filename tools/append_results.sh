@@ -5,14 +5,24 @@
 # it when RESULTS=FILE is set (tools/acquire_matrix.sh, tools/track_matrix.sh,
 # tools/bench.sh), so that every figure in the file names its command, commit and date.
 #
-#   tools/append_results.sh FILE TITLE COMMAND < TABLE
+#   tools/append_results.sh [--tee] FILE TITLE COMMAND < TABLE
 #
+# --tee also copies the table to stdout as it comes, for a script that prints it anyway.
 # The commit is `git rev-parse --short HEAD`, marked "+ uncommitted changes" when the
 # tracked files differ from it (the results file itself aside, which each run changes).
 set -euo pipefail
-[ $# -eq 3 ] || { echo "usage: $0 FILE TITLE COMMAND < TABLE" >&2; exit 2; }
+tee=0
+[ "${1:-}" = --tee ] && { tee=1; shift; }
+[ $# -eq 3 ] || { echo "usage: $0 [--tee] FILE TITLE COMMAND < TABLE" >&2; exit 2; }
 file=$1 title=$2 command=$3
-table=$(cat)
+if [ "$tee" = 1 ]; then
+  copy=$(mktemp)
+  trap 'rm -f "$copy"' EXIT
+  tee "$copy"
+  table=$(cat "$copy")
+else
+  table=$(cat)
+fi
 repo=$(cd "$(dirname "$0")/.." && pwd)
 commit=$(git -C "$repo" rev-parse --short HEAD 2>/dev/null || echo "unknown")
 pathspec=(.)

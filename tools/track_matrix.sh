@@ -49,10 +49,7 @@ matrix() {
 }
 
 if [ -n "${RESULTS:-}" ]; then
-  table=$(mktemp)
-  trap 'rm -f "$table"' EXIT
-  matrix | tee "$table"
-  tools/append_results.sh "$RESULTS" "tools/track_matrix.sh" "$COMMAND" <"$table"
+  matrix | tools/append_results.sh --tee "$RESULTS" "tools/track_matrix.sh" "$COMMAND"
 else
   matrix
 fi
