@@ -48,8 +48,5 @@ matrix() {
   done | xargs -P 2 -L 1 bash -c 'run_case "$@"' _ | sort -s -k1,1 -k3,3
 }
 
-if [ -n "${RESULTS:-}" ]; then
-  matrix | tools/append_results.sh --tee "$RESULTS" "tools/track_matrix.sh" "$COMMAND"
-else
-  matrix
-fi
+# With RESULTS the same table also goes to that file.
+if [ -z "${RESULTS:-}" ]; then matrix; else matrix | tools/append_results.sh --tee "$RESULTS" "tools/track_matrix.sh" "$COMMAND"; fi
