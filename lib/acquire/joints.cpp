@@ -28,6 +28,115 @@ RelativeMotion relative(const Affine2& i, const Affine2& j) {
   return r;
 }
 
+// The two links' motions a joint is estimated from.
+struct PairMotion {
+  const MotionTrack& ma;
+  const MotionTrack& mb;
+};
+
+std::vector<int> frames_valid_in_both(const PairMotion& p) {
+  const int n = static_cast<int>(std::min(p.ma.motion.size(), p.mb.motion.size()));
+  std::vector<int> both;
+  for (int t = 0; t < n; ++t)
+    if (valid_at(p.ma, t) && valid_at(p.mb, t)) both.push_back(t);
+  return both;
+}
+
+// Eq. 16 over the frames `used`, or false when they do not pin the point down.
+//
+// Why an unsolvable candidate is the right answer, not a guess: when A_i = A_j in every
+// frame (the links only translate relative to each other) the residual A_ij x + t_ij is
+// the same for every x, so every point is an equally good (or bad) joint and Eq. 16 has
+// no unique solution. Such a pair is either one rigid body split in two or two bodies
+// sliding past each other; neither has an observable rotational joint. The same holds
+// along one direction when the relative deformation has rank one. Reporting -inf keeps
+// the pair out of the tree, and a later window with relative rotation can find the
+// joint (the paper's Sect. 7: extraction "has to be delayed until relative motion
+// occurs"), instead of placing it wherever rounding noise happens to put it.
+bool solve(const PairMotion& p, const std::vector<int>& used, const JointParams& params, Eigen::Vector2d* x) {
+  Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  for (int t : used) {
+    const RelativeMotion r = relative(p.ma.motion[t], p.mb.motion[t]);
+    normal += r.a.transpose() * r.a;
+    rhs += r.a.transpose() * r.t;
+  }
+  const Eigen::Matrix2d mean_normal = normal / static_cast<double>(used.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(mean_normal, Eigen::EigenvaluesOnly);
+  const double floor = params.min_relative_rotation * params.min_relative_rotation;
+  if (!(eig.eigenvalues()(0) >= floor)) return false;  // ascending order
+  // The matrix is symmetric positive definite here, so LDLT is exact and stable.
+  *x = -normal.ldlt().solve(rhs);
+  return true;
+}
+
+// Where the two links carry x in frame t, apart: the residual of Eq. 15.
+double residual(const PairMotion& p, int t, const Eigen::Vector2d& x) {
+  const RelativeMotion r = relative(p.ma.motion[t], p.mb.motion[t]);
+  return (r.a * x + r.t).norm();
+}
+
+// A frame in which one link's registration slipped to a wrong minimum (a fast leg far
+// from the reference) carries the joint tens of pixels off and drags x* with it. Such
+// frames are set aside from `used`, and Eq. 16-17 use the rest, while a slip stays the
+// exception: a piece of background that the forearm covers for a third of the window is not.
+void set_aside_slips(const PairMotion& p, const std::vector<int>& both, const JointParams& params,
+                     std::vector<int>* used, Eigen::Vector2d* x) {
+  const int frames = static_cast<int>(both.size());
+  for (int round = 0; round < params.outlier_rounds; ++round) {
+    std::vector<double> e;
+    for (int t : both) e.push_back(residual(p, t, *x));
+    std::vector<double> sorted = e;
+    std::nth_element(sorted.begin(), sorted.begin() + frames / 2, sorted.end());  // the upper median
+    const double cutoff = std::max(params.outlier_factor * sorted[frames / 2], params.min_outlier_px);
+    std::vector<int> kept;
+    for (int i = 0; i < frames; ++i)
+      if (e[i] <= cutoff) kept.push_back(both[i]);
+    const double least = std::max(static_cast<double>(params.min_frames), params.min_inlier_share * frames);
+    if (kept == *used || static_cast<double>(kept.size()) < least) break;
+    Eigen::Vector2d next;
+    if (!solve(p, kept, params, &next)) break;
+    *used = kept;
+    *x = next;
+  }
+}
+
+// How far link s turned about x relative to the other, RMS over its support and the
+// frames: E|A_ij (p - x)|^2 = tr(A Sigma A^T) + |A (mu - x)|^2 over its pixels p.
+double turned(const PairMotion& p, const std::vector<int>& used, const Eigen::Vector2d& x, const LinkShape& s) {
+  Eigen::Matrix2d cov;
+  cov << s.cxx, s.cxy, s.cxy, s.cyy;
+  const Eigen::Vector2d off(s.mean.x - x(0), s.mean.y - x(1));
+  double turn_sq = 0.0;
+  for (int t : used) {
+    const RelativeMotion r = relative(p.ma.motion[t], p.mb.motion[t]);
+    turn_sq += (r.a * cov * r.a.transpose()).trace() + (r.a * off).squaredNorm();
+  }
+  return std::sqrt(turn_sq / static_cast<double>(used.size()));
+}
+
+// Eq. 17 and Eq. 18-21 for the solvable joint x over the frames `used`, into c.
+void score(const PairMotion& p, const std::vector<int>& used, const Eigen::Vector2d& x, const LinkShape& sa,
+           const LinkShape& sb, const JointParams& params, JointCandidate* c) {
+  // Eq. 17 from the per-frame residuals rather than the expanded quadratic, which would
+  // subtract large, nearly equal numbers when the joint is good.
+  double sum_sq = 0.0;
+  for (int t : used) {
+    const double e = residual(p, t, x);
+    sum_sq += e * e;
+  }
+  c->solvable = true;
+  c->position = {x(0), x(1)};
+  c->coincidence_px = std::sqrt(sum_sq / static_cast<double>(used.size()));
+  c->s_a = mahalanobis_half(sa, c->position);
+  c->s_b = mahalanobis_half(sb, c->position);
+  // Eq. 18-21 in the log domain: c = (1/a_d) e^{-a_d d} (1/a_s^2) e^{-a_s (s_a + s_b)}.
+  // The paper's densities carry 1/a rather than a as their factor; with fixed a_d, a_s
+  // that is a constant shift and cannot change which edges the tree keeps.
+  c->log_confidence = -std::log(params.a_d) - params.a_d * c->coincidence_px - 2.0 * std::log(params.a_s) -
+                      params.a_s * (c->s_a + c->s_b);
+}
+
 }  // namespace
 
 LinkShape shape_from_mask(const cv::Mat& mask) {
@@ -66,112 +175,28 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
   c.b = b;
   c.log_confidence = -std::numeric_limits<double>::infinity();
 
-  const int n = static_cast<int>(std::min(ma.motion.size(), mb.motion.size()));
-  std::vector<int> both;
-  for (int t = 0; t < n; ++t)
-    if (valid_at(ma, t) && valid_at(mb, t)) both.push_back(t);
+  const PairMotion p{ma, mb};
+  const std::vector<int> both = frames_valid_in_both(p);
   const int frames = static_cast<int>(both.size());
   c.frames = frames;
   if (frames < std::max(1, params.min_frames)) return c;
 
-  // Eq. 16 over the frames `used`, or false when they do not pin the point down.
-  //
-  // Why an unsolvable candidate is the right answer, not a guess: when A_i = A_j in every
-  // frame (the links only translate relative to each other) the residual A_ij x + t_ij is
-  // the same for every x, so every point is an equally good (or bad) joint and Eq. 16 has
-  // no unique solution. Such a pair is either one rigid body split in two or two bodies
-  // sliding past each other; neither has an observable rotational joint. The same holds
-  // along one direction when the relative deformation has rank one. Reporting -inf keeps
-  // the pair out of the tree, and a later window with relative rotation can find the
-  // joint (the paper's Sect. 7: extraction "has to be delayed until relative motion
-  // occurs"), instead of placing it wherever rounding noise happens to put it.
-  auto solve = [&](const std::vector<int>& used, Eigen::Vector2d* x) {
-    Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
-    Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
-    for (int t : used) {
-      const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
-      normal += r.a.transpose() * r.a;
-      rhs += r.a.transpose() * r.t;
-    }
-    const Eigen::Matrix2d mean_normal = normal / static_cast<double>(used.size());
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(mean_normal, Eigen::EigenvaluesOnly);
-    const double floor = params.min_relative_rotation * params.min_relative_rotation;
-    if (!(eig.eigenvalues()(0) >= floor)) return false;  // ascending order
-    // The matrix is symmetric positive definite here, so LDLT is exact and stable.
-    *x = -normal.ldlt().solve(rhs);
-    return true;
-  };
-  auto residual = [&](int t, const Eigen::Vector2d& x) {
-    const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
-    return (r.a * x + r.t).norm();
-  };
   std::vector<int> used = both;
   c.inlier_frames = frames;
   Eigen::Vector2d x;
-  if (!solve(used, &x)) return c;
-
-  // A frame in which one link's registration slipped to a wrong minimum (a fast leg far
-  // from the reference) carries the joint tens of pixels off and drags x* with it. Such
-  // frames are set aside, and Eq. 16-17 use the rest, while a slip stays the exception:
-  // a piece of background that the forearm covers for a third of the window is not.
-  for (int round = 0; round < params.outlier_rounds; ++round) {
-    std::vector<double> e;
-    for (int t : both) e.push_back(residual(t, x));
-    std::vector<double> sorted = e;
-    std::nth_element(sorted.begin(), sorted.begin() + frames / 2, sorted.end());  // the upper median
-    const double cutoff = std::max(params.outlier_factor * sorted[frames / 2], params.min_outlier_px);
-    std::vector<int> kept;
-    for (int i = 0; i < frames; ++i)
-      if (e[i] <= cutoff) kept.push_back(both[i]);
-    const double least = std::max(static_cast<double>(params.min_frames), params.min_inlier_share * frames);
-    if (kept == used || static_cast<double>(kept.size()) < least) break;
-    Eigen::Vector2d next;
-    if (!solve(kept, &next)) break;
-    used = kept;
-    x = next;
-  }
+  if (!solve(p, used, params, &x)) return c;
+  set_aside_slips(p, both, params, &used, &x);
   c.inlier_frames = static_cast<int>(used.size());
 
-  // Eq. 17 from the per-frame residuals rather than the expanded quadratic, which would
-  // subtract large, nearly equal numbers when the joint is good.
-  double sum_sq = 0.0;
-  for (int t : used) {
-    const double e = residual(t, x);
-    sum_sq += e * e;
-  }
-
-  // How far the smaller link turned about x relative to the other, RMS over its support
-  // and the frames: E|A_ij (p - x)|^2 = tr(A Sigma A^T) + |A (mu - x)|^2 over its pixels p.
   // Of two links of one area, the one that turned less, whichever order they came in.
-  auto turned = [&](const LinkShape& s) {
-    Eigen::Matrix2d cov;
-    cov << s.cxx, s.cxy, s.cxy, s.cyy;
-    const Eigen::Vector2d off(s.mean.x - x(0), s.mean.y - x(1));
-    double turn_sq = 0.0;
-    for (int t : used) {
-      const RelativeMotion r = relative(ma.motion[t], mb.motion[t]);
-      turn_sq += (r.a * cov * r.a.transpose()).trace() + (r.a * off).squaredNorm();
-    }
-    return std::sqrt(turn_sq / static_cast<double>(used.size()));
-  };
-  c.relative_motion_px = sa.area < sb.area   ? turned(sa)
-                         : sb.area < sa.area ? turned(sb)
-                                             : std::min(turned(sa), turned(sb));
+  c.relative_motion_px = sa.area < sb.area   ? turned(p, used, x, sa)
+                         : sb.area < sa.area ? turned(p, used, x, sb)
+                                             : std::min(turned(p, used, x, sa), turned(p, used, x, sb));
   // Two links that kept still relative to each other (a patch of background the arm
   // passes over, against the background) put x* wherever their estimation noise meets;
   // its d is small precisely because nothing moved. Such a pair has no joint to find.
   if (c.relative_motion_px < params.min_relative_px) return c;
-
-  c.solvable = true;
-  c.position = {x(0), x(1)};
-  c.coincidence_px = std::sqrt(sum_sq / static_cast<double>(used.size()));
-  c.s_a = mahalanobis_half(sa, c.position);
-  c.s_b = mahalanobis_half(sb, c.position);
-  // Eq. 18-21 in the log domain: c = (1/a_d) e^{-a_d d} (1/a_s^2) e^{-a_s (s_a + s_b)}.
-  // The paper's densities carry 1/a rather than a as their factor; with fixed a_d, a_s
-  // that is a constant shift and cannot change which edges the tree keeps.
-  c.log_confidence =
-      -std::log(params.a_d) - params.a_d * c.coincidence_px - 2.0 * std::log(params.a_s) - params.a_s * (c.s_a + c.s_b);
+  score(p, used, x, sa, sb, params, &c);
   return c;
 }
 
