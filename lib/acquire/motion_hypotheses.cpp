@@ -79,98 +79,116 @@ struct Block {
   bool rigid = false;
 };
 
-}  // namespace
+// The frame's B x B blocks.
+struct BlockGrid {
+  int B, nbx, nby;
+  std::vector<Block> blocks;  // row by row
+};
 
-double motion_disagreement(const std::vector<Affine2>& a, const std::vector<Affine2>& b, const std::vector<Vec2>& pts) {
-  double worst = 0.0;
-  for (std::size_t f = 0; f < a.size() && f < b.size(); ++f)
-    for (const Vec2& p : pts) worst = std::max(worst, norm(a[f].apply(p) - b[f].apply(p)));
-  return worst;
-}
-
-std::vector<MotionHypothesis> motion_hypotheses(const FrameWindow& w, int ref, const std::vector<int>& frames,
-                                                const HypothesisOptions& o) {
-  const int W = w.width(), H = w.height(), B = std::max(4, o.block);
-  const int F = static_cast<int>(frames.size());
-  // Split: one affine per block and frame, from every other pixel's flow. The frames
-  // are taken one at a time, each flow field folded into the blocks' sums and dropped,
-  // so that only one field (2.4 MB at 640x480) is alive.
-  const int nbx = W / B, nby = H / B;
-  std::vector<Block> blocks(static_cast<std::size_t>(nbx) * nby);
-  for (int by = 0; by < nby; ++by)
-    for (int bx = 0; bx < nbx; ++bx) {
-      Block& b = blocks[by * nbx + bx];
+BlockGrid empty_blocks(int W, int H, int B, int F) {
+  BlockGrid g{B, W / B, H / B, {}};
+  g.blocks.resize(static_cast<std::size_t>(g.nbx) * g.nby);
+  for (int by = 0; by < g.nby; ++by)
+    for (int bx = 0; bx < g.nbx; ++bx) {
+      Block& b = g.blocks[by * g.nbx + bx];
       b.bx = bx;
       b.by = by;
       const double x0 = bx * B, y0 = by * B, x1 = x0 + 2 * ((B - 1) / 2), y1 = y0 + 2 * ((B - 1) / 2);
       b.corners = {{x0, y0}, {x1, y0}, {x0, y1}, {x1, y1}};
       b.sums.assign(F, Moments{});
     }
+  return g;
+}
+
+// Split: one affine per block and frame, from every other pixel's flow. The frames are
+// taken one at a time, each flow field folded into the blocks' sums and dropped, so that
+// only one field is alive. A block is rigid when its affines explain its flow.
+BlockGrid block_motions(const FrameWindow& w, int ref, const std::vector<int>& frames, const HypothesisOptions& o) {
+  const int F = static_cast<int>(frames.size());
+  BlockGrid g = empty_blocks(w.width(), w.height(), std::max(4, o.block), F);
+  const int B = g.B;
   cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(o.dis_preset);
   cv::Mat flow;
   for (int f = 0; f < F; ++f) {
     flow.release();  // DIS would take a flow it is given as its starting point
     dis->calc(w.gray[ref], w.gray[frames[f]], flow);
-    for (Block& b : blocks)
+    for (Block& b : g.blocks)
       for (int y = b.by * B; y < (b.by + 1) * B; y += 2)
         for (int x = b.bx * B; x < (b.bx + 1) * B; x += 2) {
           const cv::Point2f d = flow.at<cv::Point2f>(y, x);
           b.sums[f].add({double(x), double(y)}, {x + double(d.x), y + double(d.y)});
         }
   }
-  for (Block& b : blocks) {
+  for (Block& b : g.blocks) {
     if (!fit_all(b.sums, &b.motion)) continue;
     double sq = 0;
     for (int f = 0; f < F; ++f) sq += b.sums[f].residual(b.motion[f]);
     b.rigid = std::sqrt(std::max(0.0, sq) / (F * b.sums[0].n)) <= o.block_rms_px;
   }
+  return g;
+}
 
-  // Merge by region growing: a neighbouring rigid block joins when it agrees with the
-  // REGION's motion (refitted as it grows), not just with the block next to it, so that
-  // a limb is not chained into the background through the slow blocks at its pivot.
-  struct Region {
-    std::vector<int> members;
-    std::vector<Vec2> corners;
-    std::vector<Moments> sums;
-    std::vector<Affine2> motion;
-    double points = 0;
-  };
-  std::vector<Region> regions;
-  std::vector<char> taken(blocks.size(), 0);
-  for (std::size_t seed = 0; seed < blocks.size(); ++seed) {
-    if (!blocks[seed].rigid || taken[seed]) continue;
-    Region g;
-    g.sums.assign(F, Moments{});
-    g.motion = blocks[seed].motion;
-    std::vector<int> queue = {static_cast<int>(seed)};
-    taken[seed] = 1;
-    std::size_t since_refit = 0;
-    for (std::size_t q = 0; q < queue.size(); ++q) {
-      const int i = queue[q];
-      g.members.push_back(i);
-      g.corners.insert(g.corners.end(), blocks[i].corners.begin(), blocks[i].corners.end());
-      add_all(blocks[i].sums, &g.sums);
-      if (++since_refit >= 8) {
-        since_refit = 0;
-        std::vector<Affine2> m;
-        if (fit_all(g.sums, &m)) g.motion = m;
-      }
-      const int bx = blocks[i].bx, by = blocks[i].by;
-      for (int j :
-           {bx > 0 ? i - 1 : -1, bx + 1 < nbx ? i + 1 : -1, by > 0 ? i - nbx : -1, by + 1 < nby ? i + nbx : -1}) {
-        if (j < 0 || taken[j] || !blocks[j].rigid) continue;
-        if (motion_disagreement(g.motion, blocks[j].motion, blocks[j].corners) > o.merge_px) continue;
-        taken[j] = 1;
-        queue.push_back(j);
-      }
+struct Region {
+  std::vector<int> members;
+  std::vector<Vec2> corners;
+  std::vector<Moments> sums;
+  std::vector<Affine2> motion;
+  double points = 0;
+};
+
+// The region grown from rigid block `seed`: a neighbouring rigid block joins when it
+// agrees with the REGION's motion (refitted as it grows), not just with the block next
+// to it, so that a limb is not chained into the background through the slow blocks at
+// its pivot.
+Region grow_region(const BlockGrid& grid, std::size_t seed, int F, const HypothesisOptions& o,
+                   std::vector<char>* taken) {
+  const std::vector<Block>& blocks = grid.blocks;
+  const int nbx = grid.nbx, nby = grid.nby;
+  Region g;
+  g.sums.assign(F, Moments{});
+  g.motion = blocks[seed].motion;
+  std::vector<int> queue = {static_cast<int>(seed)};
+  (*taken)[seed] = 1;
+  std::size_t since_refit = 0;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const int i = queue[q];
+    g.members.push_back(i);
+    g.corners.insert(g.corners.end(), blocks[i].corners.begin(), blocks[i].corners.end());
+    add_all(blocks[i].sums, &g.sums);
+    if (++since_refit >= 8) {
+      since_refit = 0;
+      std::vector<Affine2> m;
+      if (fit_all(g.sums, &m)) g.motion = m;
     }
-    g.points = g.sums.empty() ? 0 : g.sums[0].n;
+    const int bx = blocks[i].bx, by = blocks[i].by;
+    for (int j : {bx > 0 ? i - 1 : -1, bx + 1 < nbx ? i + 1 : -1, by > 0 ? i - nbx : -1, by + 1 < nby ? i + nbx : -1}) {
+      if (j < 0 || (*taken)[j] || !blocks[j].rigid) continue;
+      if (motion_disagreement(g.motion, blocks[j].motion, blocks[j].corners) > o.merge_px) continue;
+      (*taken)[j] = 1;
+      queue.push_back(j);
+    }
+  }
+  g.points = g.sums.empty() ? 0 : g.sums[0].n;
+  return g;
+}
+
+// Merge by region growing, every rigid block not yet taken a seed; largest first.
+std::vector<Region> grow_regions(const BlockGrid& grid, int F, const HypothesisOptions& o) {
+  std::vector<Region> regions;
+  std::vector<char> taken(grid.blocks.size(), 0);
+  for (std::size_t seed = 0; seed < grid.blocks.size(); ++seed) {
+    if (!grid.blocks[seed].rigid || taken[seed]) continue;
+    Region g = grow_region(grid, seed, F, o, &taken);
     if (static_cast<int>(g.members.size()) >= o.min_blocks && fit_all(g.sums, &g.motion))
       regions.push_back(std::move(g));
   }
   std::sort(regions.begin(), regions.end(), [](const Region& a, const Region& b) { return a.points > b.points; });
+  return regions;
+}
 
-  // Merge regions that are apart but move alike (the background on both sides of an arm).
+// Merge regions that are apart but move alike (the background on both sides of an arm).
+void merge_alike_regions(const HypothesisOptions& o, std::vector<Region>* all) {
+  std::vector<Region>& regions = *all;
   for (std::size_t i = 0; i < regions.size(); ++i)
     for (std::size_t j = i + 1; j < regions.size();) {
       // Compared on the smaller region's own blocks (regions are sorted, j is smaller):
@@ -187,14 +205,32 @@ std::vector<MotionHypothesis> motion_hypotheses(const FrameWindow& w, int ref, c
         ++j;
       }
     }
+}
 
+}  // namespace
+
+double motion_disagreement(const std::vector<Affine2>& a, const std::vector<Affine2>& b, const std::vector<Vec2>& pts) {
+  double worst = 0.0;
+  for (std::size_t f = 0; f < a.size() && f < b.size(); ++f)
+    for (const Vec2& p : pts) worst = std::max(worst, norm(a[f].apply(p) - b[f].apply(p)));
+  return worst;
+}
+
+std::vector<MotionHypothesis> motion_hypotheses(const FrameWindow& w, int ref, const std::vector<int>& frames,
+                                                const HypothesisOptions& o) {
+  const int F = static_cast<int>(frames.size());
+  const BlockGrid grid = block_motions(w, ref, frames, o);
+  std::vector<Region> regions = grow_regions(grid, F, o);
+  merge_alike_regions(o, &regions);
+
+  const int B = grid.B;
   std::vector<MotionHypothesis> out;
   for (const Region& g : regions) {
     if (static_cast<int>(out.size()) >= o.max_hypotheses) break;
     MotionHypothesis h;
     h.motion = g.motion;
-    h.support = cv::Mat::zeros(H, W, CV_8U);
-    for (int m : g.members) h.support(cv::Rect(blocks[m].bx * B, blocks[m].by * B, B, B)).setTo(255);
+    h.support = cv::Mat::zeros(w.height(), w.width(), CV_8U);
+    for (int m : g.members) h.support(cv::Rect(grid.blocks[m].bx * B, grid.blocks[m].by * B, B, B)).setTo(255);
     h.area = cv::countNonZero(h.support);
     out.push_back(std::move(h));
   }
