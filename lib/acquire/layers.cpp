@@ -157,6 +157,126 @@ void support_pixels(const Level& lv, const cv::Mat& lambda, double min_weight, P
   }
 }
 
+// Pyramids of the reference (gray + colour) and of every pass frame.
+std::vector<Level> build_levels(const FrameWindow& w, int ref, const std::vector<int>& frames, int levels) {
+  const int F = static_cast<int>(frames.size());
+  std::vector<Level> lv(levels);
+  const auto ref_g = grad_pyramid(w.gray[ref], levels);
+  const auto ref_c = float_pyramid(w.rgb[ref], levels);
+  std::vector<std::vector<GradImage>> fr;
+  for (int f : frames) fr.push_back(grad_pyramid(w.gray[f], levels));
+  for (int l = 0; l < levels; ++l) {
+    lv[l].ref = ref_g[l];
+    cv::split(ref_c[l], lv[l].ref_rgb);
+    lv[l].w = ref_g[l].width();
+    lv[l].h = ref_g[l].height();
+    for (int f = 0; f < F; ++f) lv[l].frames.push_back(fr[f][l]);
+  }
+  return lv;
+}
+
+// What the EM refines from level to level.
+struct EmState {
+  std::vector<std::vector<Affine2>> motion;  // per layer and frame, level-0 coordinates throughout
+  std::vector<double> sigma;                 // per layer
+  std::vector<cv::Mat> lambda;               // K layers + outliers, at the current level
+};
+
+// The caller's posteriors at the coarsest level, or none when they do not fit.
+std::vector<cv::Mat> starting_lambda(const std::vector<cv::Mat>* init_lambda, int K, const Level& coarsest) {
+  std::vector<cv::Mat> lambda;
+  if (init_lambda && static_cast<int>(init_lambda->size()) == K + 1)
+    for (const cv::Mat& m : *init_lambda) {
+      cv::Mat small;
+      cv::resize(m, small, cv::Size(coarsest.w, coarsest.h), 0, 0, cv::INTER_AREA);
+      lambda.push_back(small);
+    }
+  return lambda;
+}
+
+// A layer's motion over the pass frames at pyramid level l.
+std::vector<Affine2> motion_at_level(const std::vector<Affine2>& motion, int l, int F) {
+  std::vector<Affine2> ml(F);
+  for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[f], l);
+  return ml;
+}
+
+// The E-step at level l, the shape and colour terms with it once `models` are known;
+// `ll` is its scratch.
+void e_step(const Level& L, int l, const std::vector<kernels::LayerTerms>* models, const LayerOptions& o,
+            double outlier_log, std::vector<cv::Mat>* ll, EmState* s) {
+  const int K = static_cast<int>(s->motion.size());
+  const int F = static_cast<int>(L.frames.size());
+  ll->resize(K + 1);
+  for (int k = 0; k < K; ++k) {
+    residual_loglik(L, motion_at_level(s->motion[k], l, F), s->sigma[k], outlier_log, &(*ll)[k]);
+    if (models) add_shape_color(L, (*models)[k], &(*ll)[k]);
+  }
+  double out = F * outlier_log;
+  if (models && o.use_shape) out += -o.shape_weight * std::log(static_cast<double>(L.w) * L.h);
+  if (models && o.use_color) out += -o.color_weight * 3.0 * std::log(256.0);
+  (*ll)[K].create(L.h, L.w, CV_32F);
+  (*ll)[K].setTo(static_cast<float>(out));
+  mean_field(*ll, o.mrf_iterations, o.mrf_beta, &s->lambda);
+}
+
+// M-step (Eq. 10): every layer and frame registered independently.
+void register_layers(const Level& L, int l, const LayerOptions& o, PixelArrays* px, EmState* s) {
+  RegistrationOptions ro;
+  ro.iterations = o.gn_iterations;
+  const int K = static_cast<int>(s->motion.size());
+  const int F = static_cast<int>(L.frames.size());
+  for (int k = 0; k < K; ++k) {
+    support_pixels(L, s->lambda[k], o.min_weight, px);
+    if (px->size() < 12) continue;
+    for (int f = 0; f < F; ++f) {
+      const RegistrationResult r = register_affine(px->view(), L.frames[f], affine_to_level(s->motion[k][f], l), ro);
+      s->motion[k][f] = affine_from_level(r.motion, l);
+    }
+  }
+}
+
+// Psi (Eq. 7): sigma from the weighted residuals, shape and colour moments.
+void update_psi(const Level& L, int l, const LayerOptions& o, PixelArrays* px, EmState* s,
+                std::vector<kernels::LayerTerms>* models) {
+  const int K = static_cast<int>(s->motion.size());
+  const int F = static_cast<int>(L.frames.size());
+  for (int k = 0; k < K; ++k) {
+    const std::vector<Affine2> ml = motion_at_level(s->motion[k], l, F);
+    // Weighted squared residuals over the pixels that carry the layer at all.
+    support_pixels(L, s->lambda[k], 1e-3, px);
+    const kernels::Support support = px->view();
+    double wsq = 0, wsum = 0;
+    for (int f = 0; f < F; ++f) {
+      const kernels::CostSums c = kernels::huber_cost(support, plane_of(L.frames[f].image), affine_f(ml[f]), 1e30f);
+      wsq += c.sq;
+      wsum += c.weight;
+    }
+    if (wsum > 8.0) s->sigma[k] = std::max(o.min_sigma, std::sqrt(wsq / wsum));
+    (*models)[k] = estimate_model(L, s->lambda[k], l, o);
+  }
+}
+
+// EM at pyramid level l, from the coarser level's posteriors (or a first E-step).
+void em_at_level(const Level& L, int l, const LayerOptions& o, double outlier_log, EmState* s) {
+  if (!s->lambda.empty() && s->lambda[0].cols != L.w)
+    for (auto& m : s->lambda) {
+      cv::Mat up;
+      cv::resize(m, up, cv::Size(L.w, L.h), 0, 0, cv::INTER_LINEAR);
+      m = up;
+    }
+  std::vector<kernels::LayerTerms> models(s->motion.size());
+  std::vector<cv::Mat> ll;  // reused by every E-step of this level
+  PixelArrays px;           // and by every layer's M-step
+  if (s->lambda.empty()) e_step(L, l, nullptr, o, outlier_log, &ll, s);
+  const int iters = l < static_cast<int>(o.iterations.size()) ? o.iterations[l] : o.iterations.back();
+  for (int it = 0; it < iters; ++it) {
+    register_layers(L, l, o, &px, s);
+    update_psi(L, l, o, &px, s, &models);
+    e_step(L, l, &models, o, outlier_log, &ll, s);
+  }
+}
+
 }  // namespace
 
 LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& frames,
@@ -164,105 +284,21 @@ LayerPass segment_layers(const FrameWindow& w, int ref, const std::vector<int>& 
                          const std::vector<cv::Mat>* init_lambda) {
   // The mean-field kernel keeps a pixel's labels on the stack: at most kMaxLabels with the outliers.
   const int K = std::min(static_cast<int>(init.size()), kernels::kMaxLabels - 1);
-  const int F = static_cast<int>(frames.size());
   const int levels = std::max(1, o.levels);
-
-  // Pyramids of the reference (gray + colour) and of every pass frame.
-  std::vector<Level> lv(levels);
-  {
-    const auto ref_g = grad_pyramid(w.gray[ref], levels);
-    const auto ref_c = float_pyramid(w.rgb[ref], levels);
-    std::vector<std::vector<GradImage>> fr;
-    for (int f : frames) fr.push_back(grad_pyramid(w.gray[f], levels));
-    for (int l = 0; l < levels; ++l) {
-      lv[l].ref = ref_g[l];
-      cv::split(ref_c[l], lv[l].ref_rgb);
-      lv[l].w = ref_g[l].width();
-      lv[l].h = ref_g[l].height();
-      for (int f = 0; f < F; ++f) lv[l].frames.push_back(fr[f][l]);
-    }
-  }
-
-  std::vector<std::vector<Affine2>> motion(init.begin(), init.begin() + K);  // level-0 coordinates throughout
-  std::vector<double> sigma(K, 8.0);
-  std::vector<cv::Mat> lambda;  // K layers + outliers, at the current level
-  if (init_lambda && static_cast<int>(init_lambda->size()) == K + 1)
-    for (const cv::Mat& m : *init_lambda) {
-      cv::Mat small;
-      cv::resize(m, small, cv::Size(lv[levels - 1].w, lv[levels - 1].h), 0, 0, cv::INTER_AREA);
-      lambda.push_back(small);
-    }
+  const std::vector<Level> lv = build_levels(w, ref, frames, levels);
+  EmState s;
+  s.motion.assign(init.begin(), init.begin() + K);
+  s.sigma.assign(K, 8.0);
+  s.lambda = starting_lambda(init_lambda, K, lv[levels - 1]);
   const double outlier_log = std::log(o.outlier_residual);
-
-  RegistrationOptions ro;
-  ro.iterations = o.gn_iterations;
-
-  for (int l = levels - 1; l >= 0; --l) {
-    const Level& L = lv[l];
-    if (!lambda.empty() && lambda[0].cols != L.w)
-      for (auto& m : lambda) {
-        cv::Mat up;
-        cv::resize(m, up, cv::Size(L.w, L.h), 0, 0, cv::INTER_LINEAR);
-        m = up;
-      }
-    std::vector<kernels::LayerTerms> models(K);
-    bool have_models = false;
-    std::vector<cv::Mat> ll;  // reused by every E-step of this level
-    PixelArrays px;           // and by every layer's M-step
-    auto e_step = [&]() {
-      ll.resize(K + 1);
-      for (int k = 0; k < K; ++k) {
-        std::vector<Affine2> ml(F);
-        for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
-        residual_loglik(L, ml, sigma[k], outlier_log, &ll[k]);
-        if (have_models) add_shape_color(L, models[k], &ll[k]);
-      }
-      double out = F * outlier_log;
-      if (have_models && o.use_shape) out += -o.shape_weight * std::log(static_cast<double>(L.w) * L.h);
-      if (have_models && o.use_color) out += -o.color_weight * 3.0 * std::log(256.0);
-      ll[K].create(L.h, L.w, CV_32F);
-      ll[K].setTo(static_cast<float>(out));
-      mean_field(ll, o.mrf_iterations, o.mrf_beta, &lambda);
-    };
-    if (lambda.empty()) e_step();
-    const int iters = l < static_cast<int>(o.iterations.size()) ? o.iterations[l] : o.iterations.back();
-    for (int it = 0; it < iters; ++it) {
-      // M-step (Eq. 10): every layer and frame registered independently.
-      for (int k = 0; k < K; ++k) {
-        support_pixels(L, lambda[k], o.min_weight, &px);
-        if (px.size() < 12) continue;
-        for (int f = 0; f < F; ++f) {
-          const RegistrationResult r = register_affine(px.view(), L.frames[f], affine_to_level(motion[k][f], l), ro);
-          motion[k][f] = affine_from_level(r.motion, l);
-        }
-      }
-      // Psi (Eq. 7): sigma from the weighted residuals, shape and colour moments.
-      for (int k = 0; k < K; ++k) {
-        std::vector<Affine2> ml(F);
-        for (int f = 0; f < F; ++f) ml[f] = affine_to_level(motion[k][f], l);
-        // Weighted squared residuals over the pixels that carry the layer at all.
-        support_pixels(L, lambda[k], 1e-3, &px);
-        const kernels::Support support = px.view();
-        double wsq = 0, wsum = 0;
-        for (int f = 0; f < F; ++f) {
-          const kernels::CostSums c = kernels::huber_cost(support, plane_of(L.frames[f].image), affine_f(ml[f]), 1e30f);
-          wsq += c.sq;
-          wsum += c.weight;
-        }
-        if (wsum > 8.0) sigma[k] = std::max(o.min_sigma, std::sqrt(wsq / wsum));
-        models[k] = estimate_model(L, lambda[k], l, o);
-      }
-      have_models = true;
-      e_step();
-    }
-  }
+  for (int l = levels - 1; l >= 0; --l) em_at_level(lv[l], l, o, outlier_log, &s);
 
   LayerPass pass;
   pass.width = lv[0].w;
   pass.height = lv[0].h;
-  pass.lambda = lambda;
-  pass.motion = motion;
-  pass.sigma = sigma;
+  pass.lambda = s.lambda;
+  pass.motion = s.motion;
+  pass.sigma = s.sigma;
   pass.frames = frames;
   return pass;
 }
