@@ -161,21 +161,26 @@ cv::Rect reachable_region(const std::vector<cv::Rect2d>& boxes, const std::vecto
   return r;
 }
 
-void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
-                           const LinkMotionOptions& o, std::vector<Link>* links, const std::vector<LinkPin>& pins) {
+namespace {
+
+// One link's walk outwards from the reference, frame by frame.
+struct Walk {
+  std::vector<PixelArrays> support;  // per level, as the kernels read it
+  const MotionTrack* seed = nullptr;
+  std::vector<double> rms, inside;
+  Affine2 prev, prev2;
+};
+
+// Every link's motion reset to the reference frame alone, and its walk: supports, seed
+// and box (of its support's pixels, reference frame, into `boxes`).
+std::vector<Walk> start_walks(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
+                              const LinkMotionOptions& o, int levels, std::vector<Link>* links,
+                              std::vector<cv::Rect2d>* boxes) {
   const int T = w.size();
-  const int levels = std::max(1, o.levels);
   const int L = static_cast<int>(links->size());
   // The supports read the reference's intensities only: no gradients.
   const std::vector<cv::Mat> ref_pyr = float_pyramid(w.gray[ref], levels);
-
-  struct Walk {
-    std::vector<PixelArrays> support;  // per level, as the kernels read it
-    const MotionTrack* seed = nullptr;
-    std::vector<double> rms, inside;
-    Affine2 prev, prev2;
-  };
-  std::vector<cv::Rect2d> boxes(L);  // of each support's pixels, reference frame
+  boxes->assign(L, cv::Rect2d());
   std::vector<Walk> walks(L);
   for (int i = 0; i < L; ++i) {
     Link& link = (*links)[i];
@@ -186,71 +191,85 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
     wk.support.resize(levels);
     for (int l = 0; l < levels; ++l) wk.support[l] = level_support(link.mask, ref_pyr[l], l, o.max_pixels);
     const cv::Rect box = cv::boundingRect(link.mask);
-    boxes[i] = cv::Rect2d(box.x, box.y, box.width, box.height);
+    (*boxes)[i] = cv::Rect2d(box.x, box.y, box.width, box.height);
     wk.seed = link.layer >= 0 && link.layer < static_cast<int>(init.size()) ? &init[link.layer] : nullptr;
     wk.rms.assign(T, 0.0);
     wk.inside.assign(T, 1.0);
   }
-  // Frames in the outer loop, links in the inner one: one frame's pyramid is alive at a
-  // time, not the whole window's (that alone was ~280 MiB at 60 frames of 640x480).
-  for (int dir : {+1, -1}) {
-    for (Walk& wk : walks) wk.prev = wk.prev2 = Affine2::identity();
-    for (int t = ref + dir; t >= 0 && t < T; t += dir) {
-      // Seed: the layers' motion where EM knows it, else constant-velocity
-      // extrapolation of the last two frames.
-      std::vector<Affine2> predicted(L);
-      for (int i = 0; i < L; ++i) {
-        const Walk& wk = walks[i];
-        const Affine2& p = wk.prev;
-        const Affine2& q = wk.prev2;
-        predicted[i] = t == ref + dir ? p : Affine2{2 * p.a11 - q.a11, 2 * p.a12 - q.a12, 2 * p.a21 - q.a21,
-                                                    2 * p.a22 - q.a22, 2 * p.tx - q.tx,   2 * p.ty - q.ty};
-        if (wk.seed && t < static_cast<int>(wk.seed->valid.size()) && wk.seed->valid[t])
-          predicted[i] = wk.seed->motion[t];
-      }
-      // With crop_to_reach, only the part of the frame the links can reach gets a
-      // pyramid: a limb's part in the split stage needs a few percent of it, and the
-      // pyramids were most of that stage's time. Motions stay in frame coordinates; the crop's origin is taken off
-      // and put back around each registration.
-      const cv::Rect region = o.crop_to_reach ? reachable_region(boxes, predicted, w.gray[t].size(), levels)
-                                              : cv::Rect(cv::Point(0, 0), w.gray[t].size());
-      const std::vector<GradImage> pyr = grad_pyramid(w.gray[t](region), levels);
-      for (int i = 0; i < L; ++i) {
-        Walk& wk = walks[i];
-        Affine2 m = predicted[i];
-        RegistrationOptions ro = o.registration;
-        const LinkPin* pin = pin_of(pins, i);
-        if (pin && pinned_at(*pin, t)) {
-          // Start where the parent puts the joint; the registration keeps it there.
-          const Vec2 want = pin->parent->motion[t].apply(pin->point), got = m.apply(pin->point);
-          m.tx += want.x - got.x;
-          m.ty += want.y - got.y;
-          ro.model = MotionModel::kPinnedSimilarity;
-        } else if (pin) {
-          // Nothing to hold it to (the frame ends invalid), but the next frame is predicted
-          // from this one: a similarity, as the pinned frames are, takes no shear in.
-          ro.model = MotionModel::kSimilarity;
-        }
-        RegistrationResult r;
-        for (int l = levels - 1; l >= 0; --l) {
-          const double ox = std::ldexp(region.x, -l), oy = std::ldexp(region.y, -l);
-          const Affine2 in_crop = Affine2::translation(-ox, -oy) * affine_to_level(m, l);
-          ro.pin = point_to_level(pin ? pin->point : Vec2{}, l);
-          r = register_affine(wk.support[l].view(), pyr[l], in_crop, ro);
-          m = affine_from_level(Affine2::translation(ox, oy) * r.motion, l);
-        }
-        (*links)[i].motion.motion[t] = m;
-        wk.rms[t] = r.rms;
-        wk.inside[t] = r.inside;
-        wk.prev2 = wk.prev;
-        wk.prev = m;
-      }
-    }
+  return walks;
+}
+
+// The seed for frame t: the layers' motion where EM knows it, else constant-velocity
+// extrapolation of the last two frames (the last one alone on the first step).
+Affine2 predicted_motion(const Walk& wk, int t, bool first_step) {
+  const Affine2& p = wk.prev;
+  const Affine2& q = wk.prev2;
+  Affine2 m = first_step ? p : Affine2{2 * p.a11 - q.a11, 2 * p.a12 - q.a12, 2 * p.a21 - q.a21,
+                                       2 * p.a22 - q.a22, 2 * p.tx - q.tx,   2 * p.ty - q.ty};
+  if (wk.seed && t < static_cast<int>(wk.seed->valid.size()) && wk.seed->valid[t]) m = wk.seed->motion[t];
+  return m;
+}
+
+// A link's motion in frame t, registered coarse to fine from `m` on `pyr`, the pyramid
+// of the crop `region` of the frame (motions stay in frame coordinates; the crop's
+// origin is taken off and put back around each registration).
+Affine2 register_link(const Walk& wk, const std::vector<GradImage>& pyr, const cv::Rect& region, int levels,
+                      const LinkMotionOptions& o, const LinkPin* pin, int t, Affine2 m, RegistrationResult* r) {
+  RegistrationOptions ro = o.registration;
+  if (pin && pinned_at(*pin, t)) {
+    // Start where the parent puts the joint; the registration keeps it there.
+    const Vec2 want = pin->parent->motion[t].apply(pin->point), got = m.apply(pin->point);
+    m.tx += want.x - got.x;
+    m.ty += want.y - got.y;
+    ro.model = MotionModel::kPinnedSimilarity;
+  } else if (pin) {
+    // Nothing to hold it to (the frame ends invalid), but the next frame is predicted
+    // from this one: a similarity, as the pinned frames are, takes no shear in.
+    ro.model = MotionModel::kSimilarity;
   }
-  // Validity: a frame whose residual is far above this link's typical one has lost it
-  // (occluded, out of the frame, or a wrong local minimum).
+  for (int l = levels - 1; l >= 0; --l) {
+    const double ox = std::ldexp(region.x, -l), oy = std::ldexp(region.y, -l);
+    const Affine2 in_crop = Affine2::translation(-ox, -oy) * affine_to_level(m, l);
+    ro.pin = point_to_level(pin ? pin->point : Vec2{}, l);
+    *r = register_affine(wk.support[l].view(), pyr[l], in_crop, ro);
+    m = affine_from_level(Affine2::translation(ox, oy) * r->motion, l);
+  }
+  return m;
+}
+
+// Every link's motion in frame t, the step after t - dir.
+void walk_frame(const FrameWindow& w, int ref, int t, int dir, const LinkMotionOptions& o, int levels,
+                const std::vector<cv::Rect2d>& boxes, const std::vector<LinkPin>& pins, std::vector<Walk>* walks,
+                std::vector<Link>* links) {
+  const int L = static_cast<int>(walks->size());
+  std::vector<Affine2> predicted(L);
+  for (int i = 0; i < L; ++i) predicted[i] = predicted_motion((*walks)[i], t, t == ref + dir);
+  // With crop_to_reach, only the part of the frame the links can reach gets a pyramid:
+  // a limb's part in the split stage needs a few percent of it, and the pyramids were
+  // most of that stage's time.
+  const cv::Rect region = o.crop_to_reach ? reachable_region(boxes, predicted, w.gray[t].size(), levels)
+                                          : cv::Rect(cv::Point(0, 0), w.gray[t].size());
+  const std::vector<GradImage> pyr = grad_pyramid(w.gray[t](region), levels);
+  for (int i = 0; i < L; ++i) {
+    Walk& wk = (*walks)[i];
+    RegistrationResult r;
+    const Affine2 m = register_link(wk, pyr, region, levels, o, pin_of(pins, i), t, predicted[i], &r);
+    (*links)[i].motion.motion[t] = m;
+    wk.rms[t] = r.rms;
+    wk.inside[t] = r.inside;
+    wk.prev2 = wk.prev;
+    wk.prev = m;
+  }
+}
+
+// Validity: a frame whose residual is far above this link's typical one has lost it
+// (occluded, out of the frame, or a wrong local minimum).
+void mark_valid(int ref, const LinkMotionOptions& o, const std::vector<Walk>& walks, const std::vector<LinkPin>& pins,
+                std::vector<Link>* links) {
+  const int L = static_cast<int>(walks.size());
   for (int i = 0; i < L; ++i) {
     const Walk& wk = walks[i];
+    const int T = static_cast<int>(wk.rms.size());
     std::vector<double> sorted;
     for (int t = 0; t < T; ++t)
       if (t != ref) sorted.push_back(wk.rms[t]);
@@ -265,6 +284,24 @@ void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<Moti
         (*links)[i].motion.valid[t] =
             wk.rms[t] <= limit && wk.inside[t] >= o.min_inside && (!pin || pinned_at(*pin, t));
   }
+}
+
+}  // namespace
+
+void estimate_link_motions(const FrameWindow& w, int ref, const std::vector<MotionTrack>& init,
+                           const LinkMotionOptions& o, std::vector<Link>* links, const std::vector<LinkPin>& pins) {
+  const int T = w.size();
+  const int levels = std::max(1, o.levels);
+  std::vector<cv::Rect2d> boxes;
+  std::vector<Walk> walks = start_walks(w, ref, init, o, levels, links, &boxes);
+  // Frames in the outer loop, links in the inner one: one frame's pyramid is alive at a
+  // time, not the whole window's.
+  for (int dir : {+1, -1}) {
+    for (Walk& wk : walks) wk.prev = wk.prev2 = Affine2::identity();
+    for (int t = ref + dir; t >= 0 && t < T; t += dir)
+      walk_frame(w, ref, t, dir, o, levels, boxes, pins, &walks, links);
+  }
+  mark_valid(ref, o, walks, pins, links);
 }
 
 }  // namespace mn::acquire
