@@ -104,15 +104,8 @@ int give_shared_joints_to_the_coincident_pair(int link_count, const std::vector<
   return swapped;
 }
 
-}  // namespace
-
-KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& candidates, const TreeParams& params,
-                         int preferred_root) {
-  KinematicTree tree;
-  if (link_count <= 0) return tree;
-  tree.parent.assign(link_count, -1);
-
-  // Kruskal, strongest edge first.
+// Kruskal, strongest edge first: the usable candidates in that order, ties by pair.
+std::vector<const JointCandidate*> strongest_first(int link_count, const std::vector<JointCandidate>& candidates) {
   std::vector<const JointCandidate*> order;
   for (const JointCandidate& c : candidates)
     if (usable(c, link_count)) order.push_back(&c);
@@ -121,16 +114,24 @@ KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& cand
     if (x->log_confidence != y->log_confidence) return x->log_confidence > y->log_confidence;
     return key(x) < key(y);
   });
+  return order;
+}
+
+std::vector<JointCandidate> spanning_forest(int link_count, const std::vector<const JointCandidate*>& order) {
   DisjointSets sets(link_count);
   std::vector<JointCandidate> spanning;
   for (const JointCandidate* c : order) {
     if (sets.unite(c->a, c->b)) spanning.push_back(*c);
     if (static_cast<int>(spanning.size()) == link_count - 1) break;
   }
-  give_shared_joints_to_the_coincident_pair(link_count, order, params, &spanning);
+  return spanning;
+}
 
-  // Pruning. The median is taken over the whole spanning forest before any edge is removed,
-  // as the paper compares "all edges of the tree with the median of all confidences of the tree".
+// Pruning: the edges kept, the others into `pruned`. The median is taken over the whole
+// spanning forest before any edge is removed, as the paper compares "all edges of the
+// tree with the median of all confidences of the tree".
+std::vector<JointCandidate> prune(const std::vector<JointCandidate>& spanning, const TreeParams& params,
+                                  std::vector<JointCandidate>* pruned) {
   double cut = params.min_log_confidence;
   if (static_cast<int>(spanning.size()) >= std::max(1, params.median_rule_min_edges)) {
     std::vector<double> logs;
@@ -140,16 +141,22 @@ KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& cand
   }
   std::vector<JointCandidate> kept;
   for (const JointCandidate& c : spanning)
-    (c.log_confidence < cut || c.coincidence_px > params.max_coincidence_px ? tree.pruned : kept).push_back(c);
+    (c.log_confidence < cut || c.coincidence_px > params.max_coincidence_px ? *pruned : kept).push_back(c);
+  return kept;
+}
 
-  // Orientation: breadth first from each component's root.
-  std::vector<std::vector<int>> incident(link_count);  // indices into kept
-  for (int e = 0; e < static_cast<int>(kept.size()); ++e) {
-    incident[kept[e].a].push_back(e);
-    incident[kept[e].b].push_back(e);
+// Orientation of the kept edges, breadth first from a root: parents and joints (parent
+// first) into the tree.
+struct Orienter {
+  Orienter(int link_count, const std::vector<JointCandidate>& edges, KinematicTree* out)
+      : kept(edges), incident(link_count), seen(link_count, false), tree(out) {
+    for (int e = 0; e < static_cast<int>(kept.size()); ++e) {
+      incident[kept[e].a].push_back(e);
+      incident[kept[e].b].push_back(e);
+    }
   }
-  std::vector<bool> seen(link_count, false);
-  auto grow_from = [&](int root) {
+  // Orients root's component; returns its size in links.
+  int grow_from(int root) {
     int size = 0;
     std::queue<int> frontier;
     frontier.push(root);
@@ -162,18 +169,26 @@ KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& cand
         const int v = kept[e].a == u ? kept[e].b : kept[e].a;
         if (seen[v]) continue;
         seen[v] = true;
-        tree.parent[v] = u;
-        tree.joints.push_back(kept[e].a == u ? kept[e] : reversed(kept[e]));
+        tree->parent[v] = u;
+        tree->joints.push_back(kept[e].a == u ? kept[e] : reversed(kept[e]));
         frontier.push(v);
       }
     }
     return size;
-  };
+  }
 
+  const std::vector<JointCandidate>& kept;
+  std::vector<std::vector<int>> incident;  // indices into kept
+  std::vector<bool> seen;
+  KinematicTree* tree;
+};
+
+void orient(int link_count, const std::vector<JointCandidate>& kept, int preferred_root, KinematicTree* tree) {
+  Orienter o(link_count, kept, tree);
   const bool has_preferred = preferred_root >= 0 && preferred_root < link_count;
   if (has_preferred) {
-    grow_from(preferred_root);
-    tree.root = preferred_root;
+    o.grow_from(preferred_root);
+    tree->root = preferred_root;
   }
   // Remaining components: the root is the link of largest degree, lowest id among equals.
   // Every component has a unique such link, and visiting links by (degree desc, id asc)
@@ -181,16 +196,30 @@ KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& cand
   std::vector<int> by_degree(link_count);
   std::iota(by_degree.begin(), by_degree.end(), 0);
   std::stable_sort(by_degree.begin(), by_degree.end(),
-                   [&](int x, int y) { return incident[x].size() > incident[y].size(); });
+                   [&](int x, int y) { return o.incident[x].size() > o.incident[y].size(); });
   int largest = 0;
   for (int r : by_degree) {
-    if (seen[r]) continue;
-    const int size = grow_from(r);
-    if (!has_preferred && (size > largest || (size == largest && r < tree.root))) {
+    if (o.seen[r]) continue;
+    const int size = o.grow_from(r);
+    if (!has_preferred && (size > largest || (size == largest && r < tree->root))) {
       largest = size;
-      tree.root = r;
+      tree->root = r;
     }
   }
+}
+
+}  // namespace
+
+KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& candidates, const TreeParams& params,
+                         int preferred_root) {
+  KinematicTree tree;
+  if (link_count <= 0) return tree;
+  tree.parent.assign(link_count, -1);
+  const std::vector<const JointCandidate*> order = strongest_first(link_count, candidates);
+  std::vector<JointCandidate> spanning = spanning_forest(link_count, order);
+  give_shared_joints_to_the_coincident_pair(link_count, order, params, &spanning);
+  const std::vector<JointCandidate> kept = prune(spanning, params, &tree.pruned);
+  orient(link_count, kept, preferred_root, &tree);
   return tree;
 }
 
