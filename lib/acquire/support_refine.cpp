@@ -128,76 +128,99 @@ void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o
   }
 }
 
+// Each candidate pixel's link after one round: the one that explains it clearly better
+// than its own (or, unassigned, well enough), else none when its own explains it far
+// worse than the rest of its pixels (set aside). Counts into *changed and *aside.
+cv::Mat relabel(const cv::Mat& label, const cv::Mat& candidates, const std::vector<LinkCost>& costs,
+                const std::vector<float>& set_aside, const RefineOptions& o, long* changed, long* aside) {
+  cv::Mat next = label.clone();
+  for (int y = 0; y < label.rows; ++y)
+    for (int x = 0; x < label.cols; ++x) {
+      if (!candidates.at<std::uint8_t>(y, x)) continue;
+      const int cur = label.at<int>(y, x);
+      float best_cost;
+      const int best = best_link(costs, x, y, &best_cost);
+      if (best >= 0 && best != cur) {
+        const bool take = cur >= 0 ? best_cost < cost_at(costs[cur], x, y) - o.margin : best_cost < o.adopt_below;
+        if (take) {
+          next.at<int>(y, x) = best;
+          ++*changed;
+          continue;
+        }
+      }
+      // No link does clearly better, and its own explains it far worse than the rest.
+      if (cur < 0) continue;
+      if (const float own = cost_at(costs[cur], x, y); std::isfinite(own) && own > set_aside[cur]) {
+        next.at<int>(y, x) = -1;
+        ++*changed;
+        ++*aside;
+      }
+    }
+  return next;
+}
+
+// New supports from the labels `next` (each link's largest piece), then their motions,
+// seeded by the old ones.
+void rebuild_links(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,
+                   const LinkMotionOptions& motion_options, const cv::Mat& next, std::vector<Link>* links) {
+  const int L = static_cast<int>(links->size());
+  std::vector<Link> kept;
+  std::vector<MotionTrack> seeds;
+  std::vector<int> layers;  // the links' own layer ids, while `layer` indexes the seeds
+  for (int i = 0; i < L; ++i) {
+    Link l = (*links)[i];
+    l.mask = largest_component(next == i);
+    if (cv::countNonZero(l.mask) < min_area / 2) {
+      tracef(o.trace, "refine: link %d (%.0f px at (%.0f, %.0f)) keeps %d px, under half the least link: dropped", i,
+             (*links)[i].shape.area, (*links)[i].shape.mean.x, (*links)[i].shape.mean.y, cv::countNonZero(l.mask));
+      continue;
+    }
+    describe_link(w.rgb[ref], &l);
+    seeds.push_back(l.motion);
+    layers.push_back(l.layer);
+    l.layer = static_cast<int>(kept.size());
+    kept.push_back(std::move(l));
+  }
+  estimate_link_motions(w, ref, seeds, motion_options, &kept);
+  for (std::size_t k = 0; k < kept.size(); ++k) kept[k].layer = layers[k];
+  *links = std::move(kept);
+}
+
+// One round of refinement; returns how many pixels changed link (the links stay as they
+// were when none did).
+long refine_round(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,
+                  const LinkMotionOptions& motion_options, const cv::Mat& unassigned, int round,
+                  std::vector<Link>* links) {
+  const int L = static_cast<int>(links->size());
+  cv::Mat label(w.gray[ref].size(), CV_32S, cv::Scalar(-1));
+  for (int i = 0; i < L; ++i) label.setTo(i, (*links)[i].mask);
+  cv::Mat candidates = label >= 0;
+  if (!unassigned.empty()) candidates |= unassigned;
+
+  std::vector<LinkCost> costs(L);
+  std::vector<float> set_aside(L);
+  for (int i = 0; i < L; ++i) {
+    costs[i] = link_cost(w, ref, (*links)[i], candidates, o);
+    set_aside[i] = set_aside_above((*links)[i], costs[i], o);
+  }
+  long changed = 0, aside = 0;
+  const cv::Mat next = relabel(label, candidates, costs, set_aside, o, &changed, &aside);
+  tracef(o.trace, "refine: round %d moved %ld pixels, of which %ld set aside", round, changed, aside);
+  if (changed == 0) return 0;
+  rebuild_links(w, ref, min_area, o, motion_options, next, links);
+  return changed;
+}
+
 }  // namespace
 
 long refine_link_supports(const FrameWindow& w, int ref, int min_area, const RefineOptions& o,
                           const LinkMotionOptions& motion_options, const cv::Mat& unassigned,
                           std::vector<Link>* links) {
   long changed_total = 0;
-  const cv::Size size = w.gray[ref].size();
   for (int round = 0; round < o.rounds && !links->empty(); ++round) {
-    const int L = static_cast<int>(links->size());
-    cv::Mat label(size, CV_32S, cv::Scalar(-1));
-    for (int i = 0; i < L; ++i) label.setTo(i, (*links)[i].mask);
-    cv::Mat candidates = label >= 0;
-    if (!unassigned.empty()) candidates |= unassigned;
-
-    std::vector<LinkCost> costs(L);
-    std::vector<float> set_aside(L);
-    for (int i = 0; i < L; ++i) {
-      costs[i] = link_cost(w, ref, (*links)[i], candidates, o);
-      set_aside[i] = set_aside_above((*links)[i], costs[i], o);
-    }
-
-    cv::Mat next = label.clone();
-    long changed = 0, aside = 0;
-    for (int y = 0; y < size.height; ++y)
-      for (int x = 0; x < size.width; ++x) {
-        if (!candidates.at<std::uint8_t>(y, x)) continue;
-        const int cur = label.at<int>(y, x);
-        float best_cost;
-        const int best = best_link(costs, x, y, &best_cost);
-        if (best >= 0 && best != cur) {
-          const bool take = cur >= 0 ? best_cost < cost_at(costs[cur], x, y) - o.margin : best_cost < o.adopt_below;
-          if (take) {
-            next.at<int>(y, x) = best;
-            ++changed;
-            continue;
-          }
-        }
-        // No link does clearly better, and its own explains it far worse than the rest.
-        if (cur < 0) continue;
-        if (const float own = cost_at(costs[cur], x, y); std::isfinite(own) && own > set_aside[cur]) {
-          next.at<int>(y, x) = -1;
-          ++changed;
-          ++aside;
-        }
-      }
+    const long changed = refine_round(w, ref, min_area, o, motion_options, unassigned, round, links);
     changed_total += changed;
-    tracef(o.trace, "refine: round %d moved %ld pixels, of which %ld set aside", round, changed, aside);
     if (changed == 0) break;
-
-    // New supports (each link's largest piece), then their motions, seeded by the old ones.
-    std::vector<Link> kept;
-    std::vector<MotionTrack> seeds;
-    std::vector<int> layers;  // the links' own layer ids, while `layer` indexes the seeds
-    for (int i = 0; i < L; ++i) {
-      Link l = (*links)[i];
-      l.mask = largest_component(next == i);
-      if (cv::countNonZero(l.mask) < min_area / 2) {
-        tracef(o.trace, "refine: link %d (%.0f px at (%.0f, %.0f)) keeps %d px, under half the least link: dropped", i,
-               (*links)[i].shape.area, (*links)[i].shape.mean.x, (*links)[i].shape.mean.y, cv::countNonZero(l.mask));
-        continue;
-      }
-      describe_link(w.rgb[ref], &l);
-      seeds.push_back(l.motion);
-      layers.push_back(l.layer);
-      l.layer = static_cast<int>(kept.size());
-      kept.push_back(std::move(l));
-    }
-    estimate_link_motions(w, ref, seeds, motion_options, &kept);
-    for (std::size_t k = 0; k < kept.size(); ++k) kept[k].layer = layers[k];
-    *links = std::move(kept);
   }
   merge_explained_links(w, ref, o, motion_options, links);
   return changed_total;
