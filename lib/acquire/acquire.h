@@ -1,8 +1,32 @@
 // SPDX-License-Identifier: Apache-2.0
-// Model acquisition end to end (paper Sect. 3-4): feature tracks -> track clusters ->
-// layered EM (forward and backward) -> links -> links split where they are not rigid
-// over the whole window -> joints -> kinematic tree -> model.
-// When it cannot succeed it says why, as a reason the daemon can show the user.
+// Model acquisition end to end (paper Sect. 3-4). The stages, in the order they run
+// (the table in acquire.cpp; lib/acquire/README.md says what each reads and writes):
+//    1. check window          refuse a window no segmentation can use, with a reason
+//    2. track features        KLT tracks through the reference frame (Sect. 3.2)
+//    3. cluster tracks        Eq. 11 groups of tracks and their affine motions (Sect. 3.2)
+//    4. motion hypotheses     dense-flow regions, plus clusters none of them explains
+//    5. forward layers        layered EM against the frames after the reference (Sect. 3.1)
+//    6. backward layers       the same against the frames before it, seeded by the forward pass
+//    7. combine layers        both passes' layers matched, duplicates merged, intersected (Sect. 3.3)
+//    8. extract links         components of the layers, motions over the window (Sect. 3.3)
+//    9. split links           parts that move apart over the window become links    [split]
+//   10. refine supports       pixels re-judged against every link's motion          [refine]
+//   11. merge explained       a link a neighbour's motion explains joins it         [merge_explained]
+//   12. tidy refined links    links sorted, rigidly moving pieces merged
+//   13. hinge split           limbs, their supports whole, split at their hinges     [hinges]
+//   14. drop limbs            limbs that no motion explains are dropped              [drop_limbs]
+//   15. require two links     at least two regions that move apart
+//   16. rewalk motions        limbs' motions walked afresh on the final supports     [rewalk]
+//   17. affine joints         Eq. 12-21 for every pair of links (Sect. 4)
+//   18. similarity joints     the same from the insides' similarity motions          [similarity_joints]
+//   19. kinematic tree        maximum spanning tree, pruned (Sect. 4)
+//   20. pinned joints         joints below the first, middle links held at the joint [pinned_joints]
+//   21. adopt orphans         pixels no link holds go to the limb that explains them [adopt_orphans]
+//   22. assemble model        links, parents, textures and joints
+//   23. require joints        at least one joint
+// A stage in brackets is switched off by that AcquireOptions member's `enabled`; the
+// others are the model's backbone. When acquisition cannot succeed it says why, as a
+// reason the daemon can show the user.
 #pragma once
 
 #include <functional>
@@ -42,44 +66,43 @@ enum class Failure {
 };
 const char* failure_str(Failure f);
 
+/// The similarity-joints stage: each pair's joint is also found from the links' similarity
+/// motions on their insides, and the more confident of the two kept (registration.h,
+/// MotionModel: a plain limb's affine motion takes shear and stretch from the noise, which
+/// moves its joints). Neither wins everywhere, hence both.
+struct SimilarityJointOptions {
+  bool enabled = true;  // the similarity-joints stage
+  // The similarity motions are estimated on the supports less their rim of this many
+  // pixels (inset_supports: rim pixels mix a link with its neighbours); 0 is the supports
+  // as they are.
+  int inset_px = 2;
+};
+
 struct AcquireOptions {
   int reference = -1;             // window position of I_0; -1: frame 10 (the paper's), or the middle of a short window
-  int layers = 0;                 // K; 0 = choose from the data ("--layers auto")
-  int nf = 4;                     // N_F frames on each side for the motion segmentation
-  int track_half_span = 4;        // feature tracks over [ref - span, ref + span]
-  int hypothesis_span = 4;        // dense-flow hypotheses over [ref - span, ref + span]; 8 measured worse
+  int layers = 0;                 // K, the number of layers; 0 = choose from the data ("--layers auto")
+  int nf = 4;                     // N_F, frames on each side of the reference for the motion segmentation
+  int track_half_span = 4;        // frames: feature tracks over [ref - span, ref + span]
+  int hypothesis_span = 4;        // frames: dense-flow hypotheses over [ref - span, ref + span] (at least N_F)
   double min_link_area = 0.0015;  // smallest link, as a fraction of the image
-  double rigid_merge_px = 1.0;    // links whose motions agree this well over the whole window are one
-  double split_merge_px = 2.5;    // ... and after the split stage, whose new parts have rougher motions
-  FeatureOptions features;
-  ClusterOptions clusters;
-  HypothesisOptions hypotheses;
-  LayerOptions em;
-  LinkMotionOptions link_motion;
-  SplitOptions split;
-  RefineOptions refine;
-  // Before the joints, each limb's motion walked again from the EM's frames alone on its
-  // final support, kept where it explains the support better (motion_rewalk.h). On the
-  // scene matrix it took noisy upper-body seed 2's right shoulder and elbow from 14.5 and
-  // 10.5 px to 2.1 and 3.6 px, the mean over the 83 joints from 0.57 to 0.33 px, and
-  // changed no other case by more than 0.2 px.
-  RewalkOptions rewalk;
-  JointParams joint;
-  // Each pair's joint is also found from the links' similarity motions, and the more
-  // confident of the two kept (registration.h, MotionModel: a plain limb's affine
-  // motion takes shear and stretch from the noise, which moves its joints).
-  bool similarity_joints = true;
-  // The similarity motions are estimated on the supports less their rim of this many
-  // pixels (inset_supports: rim pixels mix a link with its neighbours). On the scene
-  // matrix it took upper-body seed 4 (clean) from 0.39 to 0.04 px mean joint error and
-  // noisy seed 4's left elbow from 2.98 to 0.75 px; 3 px was worse (same-sleeve seed 3
-  // 6.4 px), and 0 is the supports as they are.
-  int joint_support_inset_px = 2;
-  TreeParams tree;
-  // Once the tree is known, a middle link (an upper arm) is registered again held at its
-  // joint to its parent, and its joints below estimated again from that motion
-  // (pinned_joints.h).
-  PinnedJointOptions pinned_joints;
+  double rigid_merge_px = 1.0;    // px: links whose motions agree this well over the whole window are one
+  double split_merge_px = 2.5;    // px: ... after the split and refinement, whose new parts have rougher motions
+  FeatureOptions features;        // track features
+  ClusterOptions clusters;        // cluster tracks
+  HypothesisOptions hypotheses;   // motion hypotheses
+  LayerOptions em;                // forward and backward layers
+  LinkMotionOptions link_motion;  // every registration of a link over the window
+  SplitOptions split;             // split links (and the hinge pass's other knobs)
+  RefineOptions refine;           // refine supports (its judging also drops limbs and adopts orphans)
+  ExplainedMergeOptions merge_explained;     // merge explained
+  HingeSplitOptions hinges;                  // hinge split
+  LimbDropOptions drop_limbs;                // drop limbs
+  RewalkOptions rewalk;                      // rewalk motions
+  JointOptions joint;                        // affine, similarity and pinned joints
+  SimilarityJointOptions similarity_joints;  // similarity joints
+  TreeOptions tree;                          // kinematic tree (and the pinned joints' coincidence limit)
+  PinnedJointOptions pinned_joints;          // pinned joints
+  OrphanAdoptOptions adopt_orphans;          // adopt orphans
   /// Called with one line on each decision worth knowing when a result surprises
   /// (hypotheses, layer sizes, why a link was or was not split); may be empty.
   TraceFn trace;

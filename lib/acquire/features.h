@@ -11,22 +11,21 @@ struct FeatureOptions {
   // Detection runs per cell of a grid_cols x grid_rows grid, each cell with its own
   // threshold (cell_quality times the cell's own strongest response): one global
   // threshold leaves plain sleeves next to a busy background without any feature
-  // (DESIGN.md, pitfalls). 8x6 gives 80x80 px cells at 640x480, about a forearm.
-  int grid_cols = 8;
-  int grid_rows = 6;
-  // Cap per cell so that busy cells cannot crowd out the rest; 40 x 48 cells allows
-  // ~1900 corners, of which ~1500 typically survive tracking at 640x480.
+  // (docs/design.md, Pitfalls already measured on real-looking footage). 8x6 gives
+  // 80x80 px cells at 640x480, about a forearm.
+  int grid_cols = 8;  // cells across
+  int grid_rows = 6;  // cells down
+  // Cap per cell (corners) so that busy cells cannot crowd out the rest.
   int max_corners_per_cell = 40;
-  // Relative to the cell's own best corner, as goodFeaturesToTrack's qualityLevel.
-  // 0.02 finds ~1.6x the corners on brick.png but its extra, edge-like corners drift
-  // (median error 0.109 px vs 0.097 px over +/-4 frames); the floor below does more
-  // for plain clothing on real footage.
+  // Relative to the cell's own best corner, as goodFeaturesToTrack's qualityLevel: a
+  // lower one adds edge-like corners that drift; the floor below does more for plain
+  // clothing on real footage.
   double cell_quality = 0.05;
   // Absolute floor on the Shi-Tomasi response (cv::cornerMinEigenVal units for 8-bit
   // input, block_size 3, Sobel 3): 6e-5 is a gradient of 1 gray level/px in the weaker
   // direction, 2e-5 about 0.6, the level of mild sensor noise. Flat cells stay empty;
   // the corners this admits on noise rarely survive the forward-backward check, while
-  // it gives 2.4x the tracks of 6e-5 on the NTU sample (a person in a plain room).
+  // it finds many more tracks on a person in a plain room.
   double min_eigenvalue = 2e-5;
   // Corner covariance window (px).
   int block_size = 3;
@@ -38,9 +37,9 @@ struct FeatureOptions {
   // Lucas-Kanade window (square side, px). 15 keeps it fast; pyramid levels carry
   // large motions (3 levels: ~8x the window's capture range).
   int lk_window = 15;
-  int pyramid_levels = 3;
-  // 10 iterations / 0.03 px: the tests' < 0.1 px median holds, and it is ~15% faster
-  // than 20 / 0.01.
+  int pyramid_levels = 3;  // LK pyramid levels
+  // LK stops after this many iterations or a step under lk_epsilon (px): the tests'
+  // sub-0.1 px median holds, faster than a stricter stop.
   int lk_max_iterations = 10;
   double lk_epsilon = 0.03;
   // Passed to calcOpticalFlowPyrLK (its own normalisation; OpenCV's default).

@@ -20,8 +20,8 @@ namespace mn::acquire {
 
 struct HingePartOptions {
   double min_elongation = 2.0;  // length over width (from the moments) of a limb
-  // Where to cut, as fractions of the length inside the support. One cut: three (0.35
-  // and 0.65 as well) took 13% longer over the scene matrix and won no case.
+  // Where to cut, as fractions of the length inside the support: one cut, since more
+  // cost time and won nothing.
   std::vector<double> cuts = {0.5};
 };
 

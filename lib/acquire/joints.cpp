@@ -53,7 +53,7 @@ std::vector<int> frames_valid_in_both(const PairMotion& p) {
 // the pair out of the tree, and a later window with relative rotation can find the
 // joint (the paper's Sect. 7: extraction "has to be delayed until relative motion
 // occurs"), instead of placing it wherever rounding noise happens to put it.
-bool solve(const PairMotion& p, const std::vector<int>& used, const JointParams& params, Eigen::Vector2d* x) {
+bool solve(const PairMotion& p, const std::vector<int>& used, const JointOptions& params, Eigen::Vector2d* x) {
   Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
   Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
   for (int t : used) {
@@ -80,7 +80,7 @@ double residual(const PairMotion& p, int t, const Eigen::Vector2d& x) {
 // from the reference) carries the joint tens of pixels off and drags x* with it. Such
 // frames are set aside from `used`, and Eq. 16-17 use the rest, while a slip stays the
 // exception: a piece of background that the forearm covers for a third of the window is not.
-void set_aside_slips(const PairMotion& p, const std::vector<int>& both, const JointParams& params,
+void set_aside_slips(const PairMotion& p, const std::vector<int>& both, const JointOptions& params,
                      std::vector<int>* used, Eigen::Vector2d* x) {
   const int frames = static_cast<int>(both.size());
   for (int round = 0; round < params.outlier_rounds; ++round) {
@@ -117,7 +117,7 @@ double turned(const PairMotion& p, const std::vector<int>& used, const Eigen::Ve
 
 // Eq. 17 and Eq. 18-21 for the solvable joint x over the frames `used`, into c.
 void score(const PairMotion& p, const std::vector<int>& used, const Eigen::Vector2d& x, const LinkShape& sa,
-           const LinkShape& sb, const JointParams& params, JointCandidate* c) {
+           const LinkShape& sb, const JointOptions& params, JointCandidate* c) {
   // Eq. 17 from the per-frame residuals rather than the expanded quadratic, which would
   // subtract large, nearly equal numbers when the joint is good.
   double sum_sq = 0.0;
@@ -169,7 +169,7 @@ double mahalanobis_half(const LinkShape& shape, Vec2 x) {
 }
 
 JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionTrack& mb, const LinkShape& sa,
-                              const LinkShape& sb, const JointParams& params) {
+                              const LinkShape& sb, const JointOptions& params) {
   JointCandidate c;
   c.a = a;
   c.b = b;
@@ -201,7 +201,7 @@ JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionT
 }
 
 std::vector<JointCandidate> all_joint_candidates(const std::vector<MotionTrack>& tracks,
-                                                 const std::vector<LinkShape>& shapes, const JointParams& params) {
+                                                 const std::vector<LinkShape>& shapes, const JointOptions& params) {
   const int links = static_cast<int>(std::min(tracks.size(), shapes.size()));
   std::vector<JointCandidate> out;
   out.reserve(static_cast<size_t>(links) * static_cast<size_t>(std::max(links - 1, 0)) / 2);

@@ -42,7 +42,7 @@ inline constexpr double kPixelFootprintVariance = 1.0 / 12.0;
 double mahalanobis_half(const LinkShape& shape, Vec2 x);
 
 /// The paper's manually chosen constants (Sect. 4) and the solvability guards.
-struct JointParams {
+struct JointOptions {
   /// Rate of the exponential prior on the coincidence d (Eq. 18), in 1/px: each pixel of
   /// average coincidence error costs a_d in log confidence. The paper writes "1.5 pixel".
   double a_d = 1.5;
@@ -55,22 +55,21 @@ struct JointParams {
   /// the links have not moved relative to each other in a way that pins a fixed point.
   /// 1e-4 rad moves a point 300 px away by 0.03 px: invisible in any video.
   double min_relative_rotation = 1e-4;
-  /// The least relative motion (JointCandidate::relative_motion_px) of a solvable pair, px.
-  /// True joints on the scene matrix turned the smaller link's pixels by 3.8-29 px RMS;
-  /// the two spurious pairs that had not moved relative to each other, by 0.1 and 0.5 px.
+  /// The least relative motion (JointCandidate::relative_motion_px) of a solvable pair, in
+  /// px: a pair that turned the smaller link's pixels less than this has not moved apart
+  /// enough to place a joint, while a true joint turns them by several pixels.
   double min_relative_px = 2.0;
-  /// Frames whose coincidence error at x* exceeds max(outlier_factor x the median frame's,
-  /// min_outlier_px) are left out of Eq. 16-17, re-solved this many rounds, as long as
-  /// min_inlier_share of the frames (and min_frames) remain. 0 rounds: every frame counts.
-  /// On the scene matrix, true joints kept 70-100% of their frames; a spurious pair of a
-  /// background patch and the background, which the forearm covered, would have kept 64%.
-  /// A floor of 3 px rather than 5 sets aside the frames in which noisy upper-body seed 2's
-  /// right upper arm slid by 3-5 px (its shoulder 2.07 -> 0.69 px, same-sleeve seed 3's
-  /// left elbow 2.77 -> 2.69 px); no other joint of the scene matrix moved, and 4 px took
-  /// the shoulder to 1.22 px.
+  /// Rounds of leaving out the frames whose coincidence error at x* exceeds
+  /// max(outlier_factor x the median frame's, min_outlier_px) and solving Eq. 16-17 again,
+  /// as long as min_inlier_share of the frames (and min_frames) remain; 0: every frame counts.
   int outlier_rounds = 3;
+  /// A frame is an outlier beyond this many times the median frame's coincidence error.
   double outlier_factor = 3.0;
+  /// ... and beyond this floor (px), low enough that a limb which slid by a few pixels
+  /// along a plain sleeve in some frames has those frames set aside.
   double min_outlier_px = 3.0;
+  /// The share of the frames that must remain inliers: a true joint keeps most of its
+  /// frames, a background patch paired with the background it lies on fewer.
   double min_inlier_share = 2.0 / 3.0;
 };
 
@@ -92,7 +91,7 @@ struct JointCandidate {
   /// RMS over its support and the frames used, in px: the relative rotation that Eq. 16
   /// rests on, seen where it is measured.
   double relative_motion_px = 0.0;
-  /// Of those, the frames Eq. 16-17 used: the rest were outliers (JointParams::outlier_rounds).
+  /// Of those, the frames Eq. 16-17 used: the rest were outliers (JointOptions::outlier_rounds).
   int inlier_frames = 0;
   /// False when the links never moved relative to each other enough to fix a joint
   /// (min_relative_rotation, min_relative_px), or when too few frames were valid in
@@ -102,12 +101,12 @@ struct JointCandidate {
 
 /// Eq. 16-21 for links a and b (the ids are copied into the result; ma/sa belong to a).
 JointCandidate estimate_joint(int a, int b, const MotionTrack& ma, const MotionTrack& mb, const LinkShape& sa,
-                              const LinkShape& sb, const JointParams& params);
+                              const LinkShape& sb, const JointOptions& params);
 
 /// estimate_joint for every unordered pair a < b, in the order (0,1), (0,2), ... (1,2), ...
 /// tracks[i] and shapes[i] describe link i; only the first min(tracks, shapes) links are
 /// used when the two lists differ in length.
 std::vector<JointCandidate> all_joint_candidates(const std::vector<MotionTrack>& tracks,
-                                                 const std::vector<LinkShape>& shapes, const JointParams& params);
+                                                 const std::vector<LinkShape>& shapes, const JointOptions& params);
 
 }  // namespace mn::acquire

@@ -322,7 +322,7 @@ bool split_once(const FrameWindow& w, int ref, int min_area, const SplitOptions&
   const Link& link = (*links)[i];
   const std::vector<int> frames = compared_frames(w, ref, link, o);
   if (frames.size() < 4) return false;
-  const bool limb_sized = cv::countNonZero(link.mask) <= o.colour_max_link_share * link.mask.total();
+  const bool limb_sized = cv::countNonZero(link.mask) <= o.max_limb_share * link.mask.total();
   const bool hinges = o.hinge_candidates && limb_sized && !pseudo;
   if (o.hinges_only && !hinges) return false;
   const double tau = std::max(o.min_residual, 3.0 * typical_residual(w, ref, link, frames));

@@ -14,6 +14,11 @@
 
 namespace mn::acquire {
 
+/// A link holding at most this share of the picture is a limb (a moving part), not the
+/// background: the stages that treat limbs alone (colour and hinge candidates, setting
+/// aside, dropping, rewalking, adopting orphans) tell the two apart by it.
+inline constexpr double kMaxLimbShare = 0.1;
+
 struct Link {
   int layer = -1;      // the EM layer it came from
   cv::Mat mask;        // CV_8U, full reference image, 255 on the support
@@ -54,10 +59,8 @@ struct LinkMotionOptions {
   double min_inside = 0.6;  // ... and at least this share of the support lands inside the frame (see below)
   RegistrationOptions registration;
   /// Register on pyramids of only the part of each frame the links can reach
-  /// (reachable_region) instead of the whole frame. It takes a third off the split stage
-  /// (0.85-0.95 s instead of 1.28-1.97 s on upper-body seed 1; `bench` acquire_s 3.0 s
-  /// instead of 3.7 s) and leaves the scene matrix at 25 of 28. Off, each frame's whole
-  /// pyramid is built (the results differ in the last digits).
+  /// (reachable_region) instead of the whole frame, which saves much of the split stage's
+  /// time. Off, each frame's whole pyramid is built (the results differ in the last digits).
   bool crop_to_reach = true;
 };
 

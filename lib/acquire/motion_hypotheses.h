@@ -22,8 +22,8 @@ struct HypothesisOptions {
   double merge_px = 0.8;         // neighbours merge when their motions agree this well on both blocks, every frame
   double global_merge_px = 1.0;  // non-adjacent regions with equal motions (background split by an arm) merge too
   int min_blocks = 3;            // regions smaller than this are no hypothesis
-  int max_hypotheses = 12;
-  int dis_preset = 1;  // cv::DISOpticalFlow preset
+  int max_hypotheses = 12;       // regions kept, largest first
+  int dis_preset = 1;            // cv::DISOpticalFlow preset
 };
 
 /// One hypothesis: the region it came from and its motion to each pass frame.

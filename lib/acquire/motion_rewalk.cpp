@@ -21,7 +21,7 @@ int rewalk_link_motions(const FrameWindow& w, int ref, int nf, const RewalkOptio
   std::vector<MotionTrack> seeds;
   for (int i = 0; i < static_cast<int>(links->size()); ++i) {
     const Link& l = (*links)[i];
-    if (l.shape.area > o.max_link_share * picture) continue;
+    if (l.shape.area > o.max_limb_share * picture) continue;
     MotionTrack seed = l.motion;
     for (int t = 0; t < T; ++t)
       if (std::abs(t - ref) > nf) seed.valid[t] = false;

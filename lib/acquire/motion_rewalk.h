@@ -7,11 +7,9 @@
 // changes a support (the split, the refinement, the hinges) re-registers the link
 // seeded by its previous motion in every frame, which keeps results stable but also
 // keeps a slip: a registration that slid along a plain sleeve while the support was
-// still wrong stays slid on the corrected support. On noisy upper-body seed 2 the right
-// upper arm's motion had slid by up to 18 px at the elbow from frame 24 on, and its
-// joints were 14.5 and 10.5 px off. Here each limb is walked again from the EM's frames
-// alone, and keeps whichever of the two motions explains its support better over the
-// window.
+// still wrong stays slid on the corrected support, and so do the joints it carries. Here
+// each limb is walked again from the EM's frames alone, and keeps whichever of the two
+// motions explains its support better over the window.
 #pragma once
 
 #include <vector>
@@ -19,16 +17,17 @@
 #include "acquire/links.h"
 #include "acquire/trace.h"
 #include "acquire/window.h"
+#include "acquire/window_residuals.h"
 
 namespace mn::acquire {
 
 struct RewalkOptions {
-  bool enabled = true;
+  bool enabled = true;  // the rewalk stage
   // Links holding more of the picture than this (the background) keep their motion:
   // their supports are large and well textured, and their walk is the costliest.
-  double max_link_share = 0.1;
-  int frame_step = 3;  // every this many frames of the window are compared
-  double cap = 48.0;   // gray levels: a frame's residual counts at most this much
+  double max_limb_share = kMaxLimbShare;
+  int frame_step = kCompareFrameStep;  // every this many frames of the window are compared
+  double cap = kResidualCap;           // gray levels: a frame's residual counts at most this much
 };
 
 /// Walks each limb of `links` afresh from its motion at the frames within `nf` of `ref`

@@ -46,8 +46,8 @@ std::vector<int> middle_links(const TreeShape& s, int d) {
 struct Rejoin {
   const std::vector<Link>& links;
   const std::vector<Link>& inner;
-  const JointParams& params;
-  const TreeParams& tree_params;
+  const JointOptions& params;
+  const TreeOptions& tree_params;
   const TraceFn& trace;
   KinematicTree* tree;
   TreeShape shape;
@@ -85,7 +85,7 @@ void pin_middle(const FrameWindow& w, int ref, const std::vector<int>& middle, c
 // many were taken.
 int rejoin_below(int i, Rejoin* r) {
   const std::vector<Link>& links = r->links;
-  const JointParams& params = r->params;
+  const JointOptions& params = r->params;
   const JointCandidate& above = r->tree->joints[r->shape.up[i]];
   const MotionTrack& mi = r->pinned[i];
   int changed = 0;
@@ -117,7 +117,7 @@ int rejoin_below(int i, Rejoin* r) {
 }  // namespace
 
 int pin_and_rejoin(const FrameWindow& w, int ref, const std::vector<Link>& links, const std::vector<Link>& insides,
-                   const LinkMotionOptions& motion, const JointParams& params, const TreeParams& tree_params,
+                   const LinkMotionOptions& motion, const JointOptions& params, const TreeOptions& tree_params,
                    const PinnedJointOptions& o, KinematicTree* tree, const TraceFn& trace) {
   if (!o.enabled) return 0;
   const std::vector<Link>& inner = insides.size() == links.size() ? insides : links;

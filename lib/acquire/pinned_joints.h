@@ -5,13 +5,11 @@
 // Eq. 16 takes each link's motion as registered on its own. A middle link of a chain
 // (an upper arm: a plain sleeve between the torso and the forearm) can slide along
 // itself when the forearm covers one end and plain torso lies at the other, and the
-// elbow it carries slides with it: on noisy upper-body seed 2 the right upper arm slid
-// in frames 25-39 and its elbow came out 3.6 px off (1.8 px with those frames left out).
-// Once the tree is known, the upper arm's motion is a turn and scale about the shoulder,
-// which its parent carries: the link is registered again as a similarity pinned there
-// (MotionModel::kPinnedSimilarity), and its joints to its own children are estimated
-// again from that motion. A new joint replaces the tree's when it is the more confident
-// (Eq. 21), so a pin that is itself off cannot make a joint worse by that measure.
+// elbow it carries slides with it. Once the tree is known, the upper arm's motion is a
+// turn and scale about the shoulder, which its parent carries: the link is registered
+// again as a similarity pinned there (MotionModel::kPinnedSimilarity), and its joints
+// to its own children are estimated again from that motion. A new joint replaces the
+// tree's when it is the more confident (Eq. 21), so a pin that is itself off cannot make a joint worse by that measure.
 #pragma once
 
 #include <vector>
@@ -25,7 +23,7 @@
 namespace mn::acquire {
 
 struct PinnedJointOptions {
-  bool enabled = true;
+  bool enabled = true;  // the pinned-joints stage
 };
 
 /// For every joint parent -> child of `tree` whose child has children of its own: the
@@ -39,7 +37,7 @@ struct PinnedJointOptions {
 /// not one per link, `links` stand in. The tree is walked by depth, so a joint further
 /// down uses the pins above as they end. Returns how many joints were replaced.
 int pin_and_rejoin(const FrameWindow& w, int ref, const std::vector<Link>& links, const std::vector<Link>& insides,
-                   const LinkMotionOptions& motion, const JointParams& params, const TreeParams& tree_params,
+                   const LinkMotionOptions& motion, const JointOptions& params, const TreeOptions& tree_params,
                    const PinnedJointOptions& o, KinematicTree* tree, const TraceFn& trace = {});
 
 }  // namespace mn::acquire

@@ -28,9 +28,9 @@ std::vector<int> compared_frames(const FrameWindow& w, int ref, const MotionTrac
   return frames;
 }
 
-// A moving part (not the background): a link of at most adopt_max_link_share of the picture.
+// A moving part (not the background): a link of at most max_limb_share of the picture.
 bool is_limb(const Link& l, const RefineOptions& o) {
-  return cv::countNonZero(l.mask) <= o.adopt_max_link_share * l.mask.total();
+  return cv::countNonZero(l.mask) <= o.max_limb_share * l.mask.total();
 }
 
 LinkCost link_cost(const FrameWindow& w, int ref, const Link& link, const cv::Mat& candidates, const RefineOptions& o) {
@@ -58,7 +58,7 @@ float cost_at(const LinkCost& c, int x, int y) {
 }
 
 // The cost over which a pixel of links[i] is set aside (see set_aside_ratio): infinite
-// for the background, a link of over adopt_max_link_share of the picture.
+// for the background, a link of over max_limb_share of the picture.
 float set_aside_above(const Link& link, const LinkCost& cost, const RefineOptions& o) {
   const float never = std::numeric_limits<float>::infinity();
   if (o.set_aside_ratio <= 0 || cost.mean.empty() || !is_limb(link, o)) return never;
@@ -82,12 +82,15 @@ int best_link(const std::vector<LinkCost>& costs, int x, int y, float* cost) {
   return best;
 }
 
+}  // namespace
+
 // Pieces of one body (a part the split stage adopted next to the link EM found for the
 // rest of the limb) move alike but, estimated on small supports, not within a fixed
 // tolerance. A link whose pixels a neighbour's motion explains (about) as well as its
 // own over the whole window is part of that neighbour: merged into it, smallest first.
-void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o,
-                           const LinkMotionOptions& motion_options, std::vector<Link>* links) {
+int merge_explained_links(const FrameWindow& w, int ref, const ExplainedMergeOptions& m, const RefineOptions& o,
+                          const LinkMotionOptions& motion_options, std::vector<Link>* links) {
+  int merges = 0;
   for (bool merged = true; merged && links->size() > 2;) {
     merged = false;
     const int L = static_cast<int>(links->size());
@@ -97,7 +100,7 @@ void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o
               [&](int a, int b) { return (*links)[a].shape.area < (*links)[b].shape.area; });
     for (int a : order) {
       const Link& la = (*links)[a];
-      const cv::Mat near = within_px(la.mask, o.merge_reach_px);
+      const cv::Mat near = within_px(la.mask, m.merge_reach_px);
       for (int b = 0; b < L && !merged; ++b) {
         const Link& lb = (*links)[b];
         if (b == a || lb.shape.area < la.shape.area || cv::countNonZero(near & lb.mask) == 0) continue;
@@ -110,7 +113,7 @@ void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o
         const double other = mean_residual(w, ref, la.mask, lb.motion, frames, o.cap);
         tracef(o.trace, "refine: link %d (%.0f px) costs %.1f under its motion, %.1f under link %d's", a, la.shape.area,
                own, other, b);
-        if (!(other <= o.explained_ratio * own + o.explained_slack)) continue;
+        if (!(other <= m.explained_ratio * own + m.explained_slack)) continue;
         // One body: its motion re-estimated on the whole support, from the larger's.
         std::vector<Link> one(1, lb);
         one[0].mask |= la.mask;
@@ -122,11 +125,15 @@ void merge_explained_links(const FrameWindow& w, int ref, const RefineOptions& o
         (*links)[b] = std::move(one[0]);
         links->erase(links->begin() + a);
         merged = true;
+        ++merges;
       }
       if (merged) break;
     }
   }
+  return merges;
 }
+
+namespace {
 
 // Each candidate pixel's link after one round: the one that explains it clearly better
 // than its own (or, unassigned, well enough), else none when its own explains it far
@@ -222,12 +229,11 @@ long refine_link_supports(const FrameWindow& w, int ref, int min_area, const Ref
     changed_total += changed;
     if (changed == 0) break;
   }
-  merge_explained_links(w, ref, o, motion_options, links);
   return changed_total;
 }
 
-int drop_unexplained_limbs(const FrameWindow& w, int ref, const RefineOptions& o, std::vector<Link>* links) {
-  if (o.drop_ratio <= 0) return 0;
+int drop_unexplained_limbs(const FrameWindow& w, int ref, const LimbDropOptions& d, const RefineOptions& o,
+                           std::vector<Link>* links) {
   std::vector<double> cost(links->size(), -1.0), limbs;
   for (std::size_t i = 0; i < links->size(); ++i) {
     const Link& l = (*links)[i];
@@ -239,7 +245,7 @@ int drop_unexplained_limbs(const FrameWindow& w, int ref, const RefineOptions& o
   }
   if (limbs.size() < 3) return 0;
   std::nth_element(limbs.begin(), limbs.begin() + limbs.size() / 2, limbs.end());
-  const double median = limbs[limbs.size() / 2], above = std::max(o.drop_floor, o.drop_ratio * median);
+  const double median = limbs[limbs.size() / 2], above = std::max(d.floor, d.ratio * median);
   std::vector<Link> kept;
   for (std::size_t i = 0; i < links->size(); ++i) {
     const Link& l = (*links)[i];
@@ -257,7 +263,7 @@ int drop_unexplained_limbs(const FrameWindow& w, int ref, const RefineOptions& o
 }
 
 long adopt_orphan_pixels(const FrameWindow& w, int ref, const RefineOptions& o, std::vector<Link>* links) {
-  if (o.rounds <= 0 || links->empty()) return 0;
+  if (links->empty()) return 0;
   const int L = static_cast<int>(links->size());
   cv::Mat held = cv::Mat::zeros(w.gray[ref].size(), CV_8U);
   for (const Link& l : *links) held |= l.mask;

@@ -36,16 +36,16 @@ struct ClusterOptions {
   // Probability that a hypothesis's 2nd and 3rd tracks are drawn among the
   // `neighbours` nearest (at the reference frame) remaining tracks of the 1st instead
   // of anywhere: limbs are small, so three random tracks rarely lie on one.
-  double local_sampling = 0.7;
-  int neighbours = 20;
+  double local_sampling = 0.7;  // that probability
+  int neighbours = 20;          // tracks: how many nearest ones local sampling draws from
   // A triple whose reference-frame triangle is smaller than this (px^2) is too
   // degenerate to define an affine map and is resampled.
   double min_triangle_area = 20.0;
   // Motions are extracted until fewer tracks than this remain unexplained; clusters
   // smaller than this are dissolved (a limb needs a few tracks to give its motion).
-  int min_cluster_size = 8;
-  int max_clusters = 16;
-  uint64_t seed = 1;
+  int min_cluster_size = 8;  // tracks
+  int max_clusters = 16;     // motions extracted at most
+  uint64_t seed = 1;         // of the RANSAC's random draws
 
   // Two motions whose predictions differ by at most this anywhere on the union of
   // their supports, at every frame (px), are one motion and get merged.
@@ -59,10 +59,10 @@ struct ClusterOptions {
   // velocity term grows with distance on a turning limb), so on its own it hands a
   // track near a limb's pivot to any far region that happens to move at the same
   // speed; and a whole-cluster mean would hand everything to the biggest cluster.
-  int refine_iterations = 5;
-  int eq11_members = 12;
-  double refine_gate_px = 3.0;
-  double max_member_gap_px = 60.0;
+  int refine_iterations = 5;        // reassignment sweeps
+  int eq11_members = 12;            // nearest members a track is compared with by Eq. 11
+  double refine_gate_px = 3.0;      // px: the cluster's motion predicts the track this well at every frame
+  double max_member_gap_px = 60.0;  // px: the cluster's nearest member at the reference frame is this close
 };
 
 struct TrackClusters {

@@ -71,11 +71,11 @@ bool connected_without(const std::vector<JointCandidate>& edges, std::size_t ski
   return false;
 }
 
-// TreeParams::same_joint_px: each spanning edge whose shared link has a candidate to
+// TreeOptions::same_joint_px: each spanning edge whose shared link has a candidate to
 // another link at the same point, far more coincident, gives way to it when the swap
 // keeps the forest a forest (the other link is on the edge's far side). Returns how many.
 int give_shared_joints_to_the_coincident_pair(int link_count, const std::vector<const JointCandidate*>& order,
-                                              const TreeParams& params, std::vector<JointCandidate>* spanning) {
+                                              const TreeOptions& params, std::vector<JointCandidate>* spanning) {
   if (params.same_joint_px <= 0 || params.same_joint_coincidence_ratio <= 0) return 0;
   int swapped = 0;
   for (std::size_t e = 0; e < spanning->size(); ++e) {
@@ -130,7 +130,7 @@ std::vector<JointCandidate> spanning_forest(int link_count, const std::vector<co
 // Pruning: the edges kept, the others into `pruned`. The median is taken over the whole
 // spanning forest before any edge is removed, as the paper compares "all edges of the
 // tree with the median of all confidences of the tree".
-std::vector<JointCandidate> prune(const std::vector<JointCandidate>& spanning, const TreeParams& params,
+std::vector<JointCandidate> prune(const std::vector<JointCandidate>& spanning, const TreeOptions& params,
                                   std::vector<JointCandidate>* pruned) {
   double cut = params.min_log_confidence;
   if (static_cast<int>(spanning.size()) >= std::max(1, params.median_rule_min_edges)) {
@@ -210,7 +210,7 @@ void orient(int link_count, const std::vector<JointCandidate>& kept, int preferr
 
 }  // namespace
 
-KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& candidates, const TreeParams& params,
+KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& candidates, const TreeOptions& params,
                          int preferred_root) {
   KinematicTree tree;
   if (link_count <= 0) return tree;

@@ -11,12 +11,12 @@ namespace mn::acquire {
 
 /// Pruning of the maximum spanning tree, in log confidence (natural log of Eq. 21).
 ///
-/// The defaults are set for JointParams' a_d = a_s = 1.5, with which a true joint scores
+/// The defaults are set for JointOptions' a_d = a_s = 1.5, with which a true joint scores
 /// about log c = -1.2 - 1.5 d - 1.5 (s_a + s_b): a joint at the end of a limb has s = 1.5
 /// (the tip of a uniform bar is sqrt(3) standard deviations from its centre), one on the
 /// background or a large torso has s near 0, and d is 0-2 px, so true joints lie between
 /// about -3.5 (shoulder on the background) and -9 (elbow with 2 px coincidence error).
-struct TreeParams {
+struct TreeOptions {
   /// The median rule runs only when the spanning forest has at least this many edges. With
   /// fewer the median is an average of one or two edges, which a single spurious edge drags
   /// halfway to itself. 4 edges is the paper's five-segment upper body (Fig. 5).
@@ -30,22 +30,22 @@ struct TreeParams {
   /// normalisers) - 1.5 * 3 px (three pixels of coincidence error, the paper's mean error) -
   /// 1.5 * (4.5 + 4.5) (Mahalanobis distance 3 from both supports) = -19.2, rounded to -20.
   double min_log_confidence = -20.0;
-  /// No edge whose average coincidence d (Eq. 17) exceeds this (px) is a joint either:
-  /// measured true joints on the synthetic scenes have d of 0.04-0.4 px, and the spurious
-  /// edges that survived the log-confidence floor had 1.1-5.6 px (a swaying torso against
-  /// the background, 5.6 px). 3 px leaves room for real footage.
+  /// No edge whose average coincidence d (Eq. 17) exceeds this (px) is a joint either: it
+  /// lies well above true joints (under a pixel on synthetic scenes, with room for real
+  /// footage) and below the worst spurious edges that pass the log-confidence floor (a
+  /// swaying torso against the background).
   double max_coincidence_px = 3.0;
   /// One joint, two parents: a tree edge (a, b) is replaced by a candidate (c, b) at the
-  /// same point (within same_joint_px) whose coincidence error is under
+  /// same point (within same_joint_px, in px) whose coincidence error is under
   /// same_joint_coincidence_ratio of the edge's, when that keeps a tree. If b turned about
   /// one point relative to both a and c, c turned about it relative to a as well: where c
   /// has its own joint to a elsewhere, that is only c moving little, and the pair whose
   /// motions agree on the point is the one joined there. The confidence cannot tell, since
-  /// the background's support puts any point within its reach: zoom seed 2's forearm was
-  /// the background's child at its elbow (d 1.23 px) rather than the upper arm's (d 0.05),
-  /// and tracked with that tree the elbow stayed where the background carried it, 24 px
-  /// off. 0 turns it off.
+  /// the background's support puts any point within its reach: a forearm made the
+  /// background's child at its elbow is tracked where the background carries it. 0 turns
+  /// the rule off.
   double same_joint_px = 3.0;
+  /// ... the replacement's coincidence error over the edge's, below which it is taken.
   double same_joint_coincidence_ratio = 0.5;
 };
 
@@ -69,7 +69,7 @@ struct KinematicTree {
 /// it contains it, else at its link of largest degree in the pruned forest (a hub such as a
 /// torso), the lowest id among equals. Ties between equal confidences go to the lower
 /// (min id, max id) pair, so reordering the candidates does not change the tree.
-KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& candidates, const TreeParams& params,
+KinematicTree build_tree(int link_count, const std::vector<JointCandidate>& candidates, const TreeOptions& params,
                          int preferred_root);
 
 }  // namespace mn::acquire

@@ -10,6 +10,15 @@
 
 namespace mn::acquire {
 
+/// The stages that judge a motion over the whole window (the split, the refinement, the
+/// rewalk) compare every this many frames of it: neighbouring frames add little that
+/// their neighbours do not say.
+inline constexpr int kCompareFrameStep = 3;
+
+/// Gray levels: in those comparisons one frame's residual counts at most this much, so
+/// that a frame in which a pixel is occluded cannot decide alone.
+inline constexpr double kResidualCap = 48.0;
+
 /// Per pixel of `mask` inside `roi`: the summed truncated residual |I_0(x) - I_t(M_t x)|
 /// (each frame's at most `cap`) over `frames`, how many frames exceed `tau`, and in how
 /// many the point stayed inside the frame. All CV_32F, the size of the reference.

@@ -88,8 +88,10 @@ int run_acquire(int argc, char** argv) {
   }
   const int max_frames = static_cast<int>(args.integer("frames", 60, 3, 100000));
   const auto window = read_window(input, max_frames, Reframe::from_options(args));
-  if (args.has("no-split")) o.split.max_splits = 0;
-  if (args.has("no-refine")) o.refine.rounds = 0;
+  // --no-split: the split and the hinge pass; --no-refine: the refinement and the two
+  // stages that judge limbs as it does (dropping them, adopting orphans).
+  if (args.has("no-split")) o.split.enabled = o.hinges.enabled = false;
+  if (args.has("no-refine")) o.refine.enabled = o.drop_limbs.enabled = o.adopt_orphans.enabled = false;
   if (args.flag("verbose")) o.trace = [](const char* line) { std::fprintf(stderr, "acquire: %s\n", line); };
   if (args.has("ref")) {
     o.reference = static_cast<int>(args.integer("ref", 0, 0, 1000000));

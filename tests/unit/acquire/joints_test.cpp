@@ -74,7 +74,7 @@ TEST(EstimateJoint, RecoversTheCommonFixedPointExactly) {
   const Vec2 p{312.25, 187.5};
   const Pair pair = jointed_pair(p, 40);
   const LinkShape shape = shape_at({300, 200}, 400, 0, 100);
-  const JointCandidate j = estimate_joint(2, 5, pair.a, pair.b, shape, shape, JointParams{});
+  const JointCandidate j = estimate_joint(2, 5, pair.a, pair.b, shape, shape, JointOptions{});
   ASSERT_TRUE(j.solvable);
   EXPECT_EQ(j.a, 2);
   EXPECT_EQ(j.b, 5);
@@ -93,8 +93,8 @@ TEST(EstimateJoint, IsTheSameJointWhicheverOrder) {
   noisy.b.motion[11].ty -= 2.0;
   const LinkShape sa = shape_at({90, 60}, 300, 20, 80);
   const LinkShape sb = shape_at({130, 40}, 500, -40, 60);
-  const JointCandidate ab = estimate_joint(0, 1, noisy.a, noisy.b, sa, sb, JointParams{});
-  const JointCandidate ba = estimate_joint(1, 0, noisy.b, noisy.a, sb, sa, JointParams{});
+  const JointCandidate ab = estimate_joint(0, 1, noisy.a, noisy.b, sa, sb, JointOptions{});
+  const JointCandidate ba = estimate_joint(1, 0, noisy.b, noisy.a, sb, sa, JointOptions{});
   ASSERT_TRUE(ab.solvable && ba.solvable);
   EXPECT_GT(ab.coincidence_px, 0.1);
   EXPECT_NEAR(ab.position.x, ba.position.x, 1e-9);
@@ -124,7 +124,7 @@ TEST(EstimateJoint, TranslationNoiseAveragesOutWithMoreFrames) {
         pair.b.motion[t].tx += noise(rng);
         pair.b.motion[t].ty += noise(rng);
       }
-      const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+      const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointOptions{});
       EXPECT_TRUE(j.solvable);
       err += norm(j.position - p);
       d += j.coincidence_px;
@@ -152,7 +152,7 @@ TEST(EstimateJoint, PureRelativeTranslationHasNoJoint) {
     b.valid.push_back(true);
   }
   const LinkShape shape = shape_at({100, 100}, 100, 0, 100);
-  const JointCandidate j = estimate_joint(0, 1, a, b, shape, shape, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, a, b, shape, shape, JointOptions{});
   EXPECT_FALSE(j.solvable);
   EXPECT_EQ(j.frames, 30);
   EXPECT_EQ(j.log_confidence, -std::numeric_limits<double>::infinity());
@@ -171,7 +171,7 @@ TEST(EstimateJoint, DeformationAlongOneAxisOnlyHasNoJoint) {
     b.valid.push_back(true);
   }
   const LinkShape shape = shape_at(p, 100, 0, 100);
-  EXPECT_FALSE(estimate_joint(0, 1, a, b, shape, shape, JointParams{}).solvable);
+  EXPECT_FALSE(estimate_joint(0, 1, a, b, shape, shape, JointOptions{}).solvable);
 }
 
 TEST(EstimateJoint, SmallButRealRotationIsSolved) {
@@ -180,9 +180,9 @@ TEST(EstimateJoint, SmallButRealRotationIsSolved) {
   const MotionTrack &a = pair.a, &b = pair.b;
   // A forearm-sized support (40 px standard deviation) turns by ~3 px RMS: enough.
   const LinkShape shape = shape_at(p, 1600, 0, 1600);
-  const JointCandidate j = estimate_joint(0, 1, a, b, shape, shape, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, a, b, shape, shape, JointOptions{});
   ASSERT_TRUE(j.solvable);
-  EXPECT_GT(j.relative_motion_px, JointParams{}.min_relative_px);
+  EXPECT_GT(j.relative_motion_px, JointOptions{}.min_relative_px);
   EXPECT_NEAR(j.position.x, p.x, 1e-6);
   EXPECT_NEAR(j.position.y, p.y, 1e-6);
 }
@@ -194,13 +194,13 @@ TEST(EstimateJoint, TinyRotationIsSolvedWhenTurningIsNotAsked) {
   const Pair pair = turning_pair(p, 0.002);
   const MotionTrack &a = pair.a, &b = pair.b;
   const LinkShape shape = shape_at(p, 100, 0, 100);
-  JointParams any_turn;
+  JointOptions any_turn;
   any_turn.min_relative_px = 0.0;
   const JointCandidate j = estimate_joint(0, 1, a, b, shape, shape, any_turn);
   ASSERT_TRUE(j.solvable);
   EXPECT_NEAR(j.position.x, p.x, 1e-6);
   EXPECT_NEAR(j.position.y, p.y, 1e-6);
-  EXPECT_FALSE(estimate_joint(0, 1, a, b, shape, shape, JointParams{}).solvable);
+  EXPECT_FALSE(estimate_joint(0, 1, a, b, shape, shape, JointOptions{}).solvable);
 }
 
 TEST(EstimateJoint, LinksThatHardlyTurnedHaveNoJoint) {
@@ -212,14 +212,14 @@ TEST(EstimateJoint, LinksThatHardlyTurnedHaveNoJoint) {
   const MotionTrack &a = pair.a, &b = pair.b;
   const LinkShape small{p, 100, 0, 100, 400};
   const LinkShape large{{300, 300}, 4000, 0, 4000, 50000};
-  const JointCandidate j = estimate_joint(0, 1, a, b, large, small, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, a, b, large, small, JointOptions{});
   EXPECT_FALSE(j.solvable);
   EXPECT_EQ(j.log_confidence, -std::numeric_limits<double>::infinity());
   // sqrt(mean_t theta_t^2 * (100 + 100)): theta_t = 0.001 t, t = 0..19.
   double mean_sq = 0.0;
   for (int t = 0; t < 20; ++t) mean_sq += 0.001 * t * 0.001 * t / 20.0;
   EXPECT_NEAR(j.relative_motion_px, std::sqrt(mean_sq * 200.0), 1e-3);
-  JointParams lenient;
+  JointOptions lenient;
   lenient.min_relative_px = 0.0;
   EXPECT_TRUE(estimate_joint(0, 1, a, b, large, small, lenient).solvable);
 }
@@ -234,7 +234,7 @@ TEST(EstimateJoint, FramesWhereOneRegistrationSlippedAreSetAside) {
     pair.b.motion[t].ty -= 25.0;
   }
   const LinkShape shape = shape_at(p, 900, 0, 900);
-  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointOptions{});
   ASSERT_TRUE(j.solvable);
   EXPECT_EQ(j.frames, 40);
   EXPECT_EQ(j.inlier_frames, 34);
@@ -242,7 +242,7 @@ TEST(EstimateJoint, FramesWhereOneRegistrationSlippedAreSetAside) {
   EXPECT_NEAR(j.position.y, p.y, 1e-6);
   EXPECT_NEAR(j.coincidence_px, 0.0, 1e-6);
 
-  JointParams every_frame;
+  JointOptions every_frame;
   every_frame.outlier_rounds = 0;
   const JointCandidate all = estimate_joint(0, 1, pair.a, pair.b, shape, shape, every_frame);
   ASSERT_TRUE(all.solvable);
@@ -260,12 +260,12 @@ TEST(EstimateJoint, ASlipOfAFewPixelsIsSetAsideToo) {
   Pair pair = jointed_pair(p, 40);
   for (int t = 20; t < 25; ++t) pair.b.motion[t].tx += 5.0;
   const LinkShape shape = shape_at(p, 900, 0, 900);
-  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointOptions{});
   ASSERT_TRUE(j.solvable);
   EXPECT_EQ(j.inlier_frames, 35);
   EXPECT_NEAR(j.position.x, p.x, 1e-6);
   EXPECT_NEAR(j.position.y, p.y, 1e-6);
-  JointParams old_floor;
+  JointOptions old_floor;
   old_floor.min_outlier_px = 5.0;
   const JointCandidate kept = estimate_joint(0, 1, pair.a, pair.b, shape, shape, old_floor);
   EXPECT_EQ(kept.inlier_frames, 40);
@@ -279,20 +279,20 @@ TEST(EstimateJoint, MostFramesDisagreeingIsNoJointToRescue) {
   Pair pair = jointed_pair(p, 40);
   for (int t = 26; t < 40; ++t) pair.b.motion[t].tx += 2.0 * (t - 16);  // 14 of 40: 20-46 px
   const LinkShape shape = shape_at(p, 900, 0, 900);
-  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointOptions{});
   ASSERT_TRUE(j.solvable);
   EXPECT_EQ(j.inlier_frames, 40);
-  EXPECT_GT(j.coincidence_px, JointParams{}.min_outlier_px);
+  EXPECT_GT(j.coincidence_px, JointOptions{}.min_outlier_px);
 }
 
 TEST(EstimateJoint, TooFewCommonFramesIsUnsolvable) {
   Pair pair = jointed_pair({10, 20}, 6);
   for (int t = 2; t < 6; ++t) pair.b.valid[t] = false;  // only frames 0 and 1 in common
   const LinkShape shape = shape_at({10, 20}, 100, 0, 100);
-  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointOptions{});
   EXPECT_EQ(j.frames, 2);
   EXPECT_FALSE(j.solvable);
-  JointParams lenient;
+  JointOptions lenient;
   lenient.min_frames = 2;
   EXPECT_TRUE(estimate_joint(0, 1, pair.a, pair.b, shape, shape, lenient).solvable);
 }
@@ -314,7 +314,7 @@ TEST(EstimateJoint, SkipsFramesInvalidInEitherTrack) {
   pair.a.motion.push_back(Affine2::identity());
   pair.a.valid.push_back(true);
   const LinkShape shape = shape_at(p, 100, 0, 100);
-  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, pair.a, pair.b, shape, shape, JointOptions{});
   ASSERT_TRUE(j.solvable);
   EXPECT_EQ(j.frames, 30 - 5);
   EXPECT_NEAR(j.position.x, p.x, 1e-9);
@@ -344,7 +344,7 @@ TEST(EstimateJoint, ConfidenceMatchesEquations18To21OnAHandValue) {
   const double f = kPixelFootprintVariance;
   const LinkShape sa = shape_at({p.x - 2.0, p.y}, 2.0 - f, 0.0, 7.0);
   const LinkShape sb = shape_at({p.x, p.y + 4.0}, 9.0, 0.0, 4.0 - f);
-  const JointCandidate j = estimate_joint(0, 1, a, b, sa, sb, JointParams{});
+  const JointCandidate j = estimate_joint(0, 1, a, b, sa, sb, JointOptions{});
   ASSERT_TRUE(j.solvable);
   EXPECT_EQ(j.frames, 2 * pairs + 1);
   EXPECT_NEAR(j.position.x, p.x, 1e-9);
@@ -368,7 +368,7 @@ TEST(EstimateJoint, ConfidenceFallsWithDistanceFromSupportsAndWithCoincidence) {
   const LinkShape near_b = shape_at({p.x, p.y - 5}, 50, 0, 200);
   const LinkShape far_a = shape_at({p.x + 40, p.y}, 200, 0, 50);
   const LinkShape far_b = shape_at({p.x, p.y - 40}, 50, 0, 200);
-  const JointParams params;
+  const JointOptions params;
   const JointCandidate best = estimate_joint(0, 1, exact.a, exact.b, near_a, near_b, params);
   const JointCandidate far = estimate_joint(0, 1, exact.a, exact.b, far_a, far_b, params);
   const JointCandidate loose = estimate_joint(0, 1, off.a, off.b, near_a, near_b, params);
@@ -394,7 +394,7 @@ TEST(AllJointCandidates, FindsTheJointsOfAChain) {
   }
   const std::vector<LinkShape> shapes{shape_at({320, 240}, 34133, 0, 19200), shape_at({300, 170}, 30, 0, 800),
                                       shape_at({300, 270}, 30, 0, 800)};
-  const std::vector<JointCandidate> c = all_joint_candidates(tracks, shapes, JointParams{});
+  const std::vector<JointCandidate> c = all_joint_candidates(tracks, shapes, JointOptions{});
   ASSERT_EQ(c.size(), 3u);
   EXPECT_EQ(c[0].a, 0);
   EXPECT_EQ(c[0].b, 1);

@@ -68,11 +68,11 @@ TEST(RewalkLinkMotions, AWalkThatExplainsTheSupportWorseIsNotTaken) {
 
 TEST(RewalkLinkMotions, TheBackgroundIsNotWalked) {
   const FrameWindow w = Render(Affine2::identity(), true);
-  // A link over max_link_share of the picture keeps even a slipped motion: here the
+  // A link over max_limb_share of the picture keeps even a slipped motion: here the
   // share is set under the disc's.
   std::vector<Link> slipped = {DiscLink(w, 18)};
   RewalkOptions small;
-  small.max_link_share = 0.5 * slipped[0].shape.area / (kW * kH);
+  small.max_limb_share = 0.5 * slipped[0].shape.area / (kW * kH);
   EXPECT_EQ(rewalk_link_motions(w, kRef, 4, small, LinkMotionOptions{}, &slipped), 0);
   EXPECT_GT(WorstOnDisc(slipped[0].motion.motion[25], DiscMotion(25)), 5.0);
 }

@@ -56,7 +56,7 @@ KinematicTree TreeOf(const std::vector<Link>& links) {
   shoulder.solvable = true;
   tree.joints.push_back(shoulder);
   tree.joints.push_back(
-      estimate_joint(1, 2, links[1].motion, links[2].motion, links[1].shape, links[2].shape, JointParams{}));
+      estimate_joint(1, 2, links[1].motion, links[2].motion, links[1].shape, links[2].shape, JointOptions{}));
   return tree;
 }
 
@@ -84,7 +84,7 @@ TEST(PinAndRejoin, ASlideOfTheMiddleLinkIsTakenOutOfItsJointBelow) {
   const double before = norm(tree.joints[1].position - kElbow);
   ASSERT_GT(before, 0.5) << "the slide should have moved the elbow";
   std::vector<std::string> lines;
-  const int changed = pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, TreeParams{},
+  const int changed = pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointOptions{}, TreeOptions{},
                                      PinnedJointOptions{}, &tree, [&](const char* line) { lines.emplace_back(line); });
   for (const std::string& l : lines) std::printf("%s\n", l.c_str());
   EXPECT_EQ(changed, 1);
@@ -100,15 +100,15 @@ TEST(PinAndRejoin, ASlideOfTheMiddleLinkIsTakenOutOfItsJointBelow) {
   KinematicTree untouched = TreeOf(chain);
   PinnedJointOptions off;
   off.enabled = false;
-  EXPECT_EQ(pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, TreeParams{}, off, &untouched),
+  EXPECT_EQ(pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointOptions{}, TreeOptions{}, off, &untouched),
             0);
   EXPECT_EQ(norm(untouched.joints[1].position - kElbow), before);
 
   // A joint the tree would prune for its coincidence error is not taken either.
   KinematicTree strict = TreeOf(chain);
-  TreeParams no_error;
+  TreeOptions no_error;
   no_error.max_coincidence_px = -1.0;
-  EXPECT_EQ(pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, no_error, PinnedJointOptions{},
+  EXPECT_EQ(pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointOptions{}, no_error, PinnedJointOptions{},
                            &strict),
             0);
   EXPECT_EQ(norm(strict.joints[1].position - kElbow), before);
@@ -124,7 +124,7 @@ TEST(PinAndRejoin, TheMiddleLinkIsHeldWhereTheTreePutsTheJointAbove) {
   KinematicTree tree = TreeOf(chain);
   tree.joints[0].position = kShoulder + Vec2{0, 6};
   std::vector<std::string> lines;
-  pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointParams{}, TreeParams{}, PinnedJointOptions{}, &tree,
+  pin_and_rejoin(w, kRef, chain, chain, LinkMotionOptions{}, JointOptions{}, TreeOptions{}, PinnedJointOptions{}, &tree,
                  [&](const char* line) { lines.emplace_back(line); });
   ASSERT_EQ(lines.size(), 1u);
   std::printf("%s\n", lines[0].c_str());

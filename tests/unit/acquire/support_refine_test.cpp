@@ -25,6 +25,14 @@ cv::Mat TrueDisc() {
   return m;
 }
 
+// The refine stage and the merge stage after it, as acquisition runs them.
+long RefineAndMerge(const FrameWindow& w, std::vector<Link>* links, const RefineOptions& o = {},
+                    const cv::Mat& unassigned = cv::Mat()) {
+  const long moved = refine_link_supports(w, kRef, 400, o, LinkMotionOptions{}, unassigned, links);
+  merge_explained_links(w, kRef, ExplainedMergeOptions{}, o, LinkMotionOptions{}, links);
+  return moved;
+}
+
 // A link with the disc's true motion over the window.
 Link DiscLink(const cv::Mat& mask, const FrameWindow& w) {
   Link l = StillLink(mask, w);
@@ -39,7 +47,7 @@ TEST(SupportRefine, GivesBackgroundTheDiscTookInBack) {
   cv::Mat grabbed = disc.clone();
   grabbed(cv::Rect(static_cast<int>(kCentre.x + kRadius) - 4, static_cast<int>(kCentre.y) - 12, 24, 24)).setTo(255);
   std::vector<Link> links = {StillLink(~grabbed, w), DiscLink(grabbed, w)};
-  const long moved = refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
+  const long moved = RefineAndMerge(w, &links);
   EXPECT_GT(moved, 300);
   ASSERT_EQ(links.size(), 2u);
   EXPECT_GT(Iou(links[1].mask, disc), 0.95) << cv::countNonZero(links[1].mask) << " px";
@@ -68,7 +76,7 @@ TEST(SupportRefine, SetsAsideWhatNoMotionExplains) {
   }
   const std::vector<Link> before = {StillLink(~(disc | band), w), DiscLink(disc | band, w)};
   std::vector<Link> links = before;
-  refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
+  RefineAndMerge(w, &links);
   ASSERT_EQ(links.size(), 2u);
   const int n = cv::countNonZero(band);
   EXPECT_LT(cv::countNonZero(links[1].mask & band), n / 10) << n << " px in the band";
@@ -81,7 +89,7 @@ TEST(SupportRefine, SetsAsideWhatNoMotionExplains) {
   RefineOptions keep;
   keep.set_aside_ratio = 0;
   links = before;
-  refine_link_supports(w, kRef, 400, keep, LinkMotionOptions{}, cv::Mat(), &links);
+  RefineAndMerge(w, &links, keep);
   ASSERT_EQ(links.size(), 2u);
   EXPECT_GT(cv::countNonZero(links[1].mask & band), n / 2) << n << " px in the band";
 }
@@ -104,17 +112,13 @@ TEST(SupportRefine, DropsALimbNoMotionExplains) {
   const std::vector<Link> before = {StillLink(~(disc | band), w), DiscLink(left, w), DiscLink(disc & ~left, w),
                                     StillLink(band, w)};
   std::vector<Link> links = before;
-  EXPECT_EQ(drop_unexplained_limbs(w, kRef, RefineOptions{}, &links), 1);
+  EXPECT_EQ(drop_unexplained_limbs(w, kRef, LimbDropOptions{}, RefineOptions{}, &links), 1);
   ASSERT_EQ(links.size(), 3u);
   EXPECT_EQ(cv::countNonZero(links[1].mask != left), 0);
   EXPECT_EQ(cv::countNonZero(links[2].mask != (disc & ~left)), 0);
-  // Off, or with two limbs only (no median to judge by), nothing is dropped.
-  RefineOptions off;
-  off.drop_ratio = 0;
-  links = before;
-  EXPECT_EQ(drop_unexplained_limbs(w, kRef, off, &links), 0);
+  // With two limbs only (no median to judge by), nothing is dropped.
   links = {before[0], before[1], before[3]};
-  EXPECT_EQ(drop_unexplained_limbs(w, kRef, RefineOptions{}, &links), 0);
+  EXPECT_EQ(drop_unexplained_limbs(w, kRef, LimbDropOptions{}, RefineOptions{}, &links), 0);
   EXPECT_EQ(links.size(), 3u);
 }
 
@@ -126,7 +130,7 @@ TEST(SupportRefine, UnassignedPixelsJoinTheLinkThatExplainsThem) {
   band(cv::Rect(static_cast<int>(kCentre.x) - 10, 0, 20, kH)).setTo(255);
   band &= disc;
   std::vector<Link> links = {StillLink(~disc, w), DiscLink(disc & ~band, w)};
-  refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, band, &links);
+  RefineAndMerge(w, &links, RefineOptions{}, band);
   ASSERT_EQ(links.size(), 2u);
   EXPECT_GT(Iou(links[1].mask, disc), 0.95);
 }
@@ -159,12 +163,6 @@ TEST(SupportRefine, OrphanPixelsAreAdoptedByMovingLinksAndTheMotionsKept) {
       EXPECT_TRUE(a.a11 == b.a11 && a.a12 == b.a12 && a.a21 == b.a21 && a.a22 == b.a22 && a.tx == b.tx && a.ty == b.ty)
           << "link " << i << " frame " << t;
     }
-  // With the refinement off, nothing is adopted.
-  std::vector<Link> off = before;
-  RefineOptions no_refine;
-  no_refine.rounds = 0;
-  EXPECT_EQ(adopt_orphan_pixels(w, kRef, no_refine, &off), 0);
-  EXPECT_EQ(cv::countNonZero(off[1].mask != before[1].mask), 0);
 }
 
 TEST(SupportRefine, MergesTwoPiecesOfOneBody) {
@@ -174,32 +172,31 @@ TEST(SupportRefine, MergesTwoPiecesOfOneBody) {
   left(cv::Rect(static_cast<int>(kCentre.x), 0, kW - static_cast<int>(kCentre.x), kH)).setTo(0);
   const cv::Mat right = disc & ~left;
   std::vector<Link> links = {StillLink(~disc, w), DiscLink(left, w), DiscLink(right, w)};
-  refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
+  RefineAndMerge(w, &links);
   ASSERT_EQ(links.size(), 2u) << "the two halves move as one";
   EXPECT_GT(Iou(links[1].mask, disc), 0.95);
 }
 
 TEST(SupportRefine, MergesTwoPiecesOfOneBodyAcrossAGap) {
   // The halves 10 px apart, the band between them given to the background (outliers of
-  // a noisy window do that): the merge test still compares them. Reassignment is off
-  // (rounds 0), so that only the merge can join them.
+  // a noisy window do that): the merge test still compares them. The merge stage runs
+  // alone, so that only it can join them.
   const FrameWindow w = Render(Affine2::identity(), true);
   const cv::Mat disc = TrueDisc();
   cv::Mat left = disc.clone(), right = disc.clone();
   const int cx = static_cast<int>(kCentre.x);
   left(cv::Rect(cx - 5, 0, kW - (cx - 5), kH)).setTo(0);
   right(cv::Rect(0, 0, cx + 5, kH)).setTo(0);
-  RefineOptions o;
-  o.rounds = 0;
+  ExplainedMergeOptions o;
   std::vector<Link> links = {StillLink(~(left | right), w), DiscLink(left, w), DiscLink(right, w)};
-  refine_link_supports(w, kRef, 400, o, LinkMotionOptions{}, cv::Mat(), &links);
+  EXPECT_EQ(merge_explained_links(w, kRef, o, RefineOptions{}, LinkMotionOptions{}, &links), 1);
   ASSERT_EQ(links.size(), 2u) << "the two halves move as one";
   EXPECT_EQ(cv::countNonZero(links[1].mask), cv::countNonZero(left | right));
   EXPECT_LT(norm(links[1].motion.motion[29].apply(kCentre) - DiscMotion(29).apply(kCentre)), 0.3);
   // At the reach this stage had (3 px), they stay apart.
   o.merge_reach_px = 3;
   links = {StillLink(~(left | right), w), DiscLink(left, w), DiscLink(right, w)};
-  refine_link_supports(w, kRef, 400, o, LinkMotionOptions{}, cv::Mat(), &links);
+  EXPECT_EQ(merge_explained_links(w, kRef, o, RefineOptions{}, LinkMotionOptions{}, &links), 0);
   EXPECT_EQ(links.size(), 3u);
 }
 
@@ -208,7 +205,7 @@ TEST(SupportRefine, KeepsTwoBodiesThatMoveApart) {
   const FrameWindow w = Render(Affine2::identity(), true);
   const cv::Mat disc = TrueDisc();
   std::vector<Link> links = {StillLink(~disc, w), DiscLink(disc, w)};
-  refine_link_supports(w, kRef, 400, RefineOptions{}, LinkMotionOptions{}, cv::Mat(), &links);
+  RefineAndMerge(w, &links);
   ASSERT_EQ(links.size(), 2u);
   EXPECT_GT(Iou(links[1].mask, disc), 0.95);
 }

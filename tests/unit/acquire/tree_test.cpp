@@ -48,7 +48,7 @@ std::vector<JointCandidate> upper_body() {
 }
 
 TEST(BuildTree, MaximumSpanningTreeKeepsTheTrueJoints) {
-  const KinematicTree tree = build_tree(5, upper_body(), TreeParams{}, 0);
+  const KinematicTree tree = build_tree(5, upper_body(), TreeOptions{}, 0);
   EXPECT_EQ(edge_set(tree.joints), (std::set<Pair>{{0, 1}, {1, 2}, {0, 3}, {3, 4}}));
   EXPECT_TRUE(tree.pruned.empty());
   EXPECT_EQ(tree.root, 0);
@@ -57,7 +57,7 @@ TEST(BuildTree, MaximumSpanningTreeKeepsTheTrueJoints) {
 
 TEST(BuildTree, JointsAreOrientedParentToChildBreadthFirst) {
   // Root at the left forearm: the chain runs 2 -> 1 -> 0 -> 3 -> 4.
-  const KinematicTree tree = build_tree(5, upper_body(), TreeParams{}, 2);
+  const KinematicTree tree = build_tree(5, upper_body(), TreeOptions{}, 2);
   EXPECT_EQ(tree.root, 2);
   EXPECT_EQ(tree.parent, (std::vector<int>{1, 2, -1, 0, 3}));
   ASSERT_EQ(tree.joints.size(), 4u);
@@ -79,7 +79,7 @@ TEST(BuildTree, ResultDoesNotDependOnCandidateOrderOrDirection) {
   std::vector<JointCandidate> shuffled = upper_body();
   std::reverse(shuffled.begin(), shuffled.end());
   for (JointCandidate& c : shuffled) std::swap(c.a, c.b);
-  const KinematicTree tree = build_tree(5, shuffled, TreeParams{}, 0);
+  const KinematicTree tree = build_tree(5, shuffled, TreeOptions{}, 0);
   EXPECT_EQ(tree.parent, (std::vector<int>{-1, 0, 1, 0, 3}));
 }
 
@@ -92,7 +92,7 @@ TEST(BuildTree, UnsolvableEdgesAreNeverUsed) {
   c.push_back(edge(1, 4, std::numeric_limits<double>::quiet_NaN()));
   c.push_back(edge(2, 2, 50.0));  // a self-loop
   c.push_back(edge(0, 9, 50.0));  // an unknown link
-  const KinematicTree tree = build_tree(5, c, TreeParams{}, 0);
+  const KinematicTree tree = build_tree(5, c, TreeOptions{}, 0);
   EXPECT_EQ(tree.parent, (std::vector<int>{-1, 0, 1, 0, 3}));
 }
 
@@ -109,16 +109,16 @@ std::vector<JointCandidate> seven_links() {
 }
 
 TEST(BuildTree, MedianRulePrunesAFarWeakerEdge) {
-  const KinematicTree tree = build_tree(7, seven_links(), TreeParams{}, 0);
+  const KinematicTree tree = build_tree(7, seven_links(), TreeOptions{}, 0);
   EXPECT_EQ(edge_set(tree.joints), (std::set<Pair>{{0, 1}, {1, 2}, {0, 3}, {3, 4}, {0, 5}}));
   EXPECT_EQ(edge_set(tree.pruned), (std::set<Pair>{{5, 6}}));
   EXPECT_EQ(tree.parent, (std::vector<int>{-1, 0, 1, 0, 3, 0, -1}));
 
   // The same edge survives when the margin is wide or the rule is switched off.
-  TreeParams wide;
+  TreeOptions wide;
   wide.median_log_margin = 10.0;
   EXPECT_EQ(build_tree(7, seven_links(), wide, 0).parent[6], 5);
-  TreeParams no_median;
+  TreeOptions no_median;
   no_median.median_rule_min_edges = 7;
   EXPECT_EQ(build_tree(7, seven_links(), no_median, 0).parent[6], 5);
 }
@@ -127,9 +127,9 @@ TEST(BuildTree, MedianOfAnEvenCountIsTheMeanOfTheMiddlePair) {
   // Tree edges -4, -5, -11, -12: median -8, cut at -14, nothing pruned. Taking either middle
   // value alone (-5 or -11) would cut at -11 or -17 and change the answer one way or the other.
   const std::vector<JointCandidate> c{edge(0, 1, -4.0), edge(1, 2, -5.0), edge(2, 3, -11.0), edge(3, 4, -12.0)};
-  const KinematicTree tree = build_tree(5, c, TreeParams{}, 0);
+  const KinematicTree tree = build_tree(5, c, TreeOptions{}, 0);
   EXPECT_TRUE(tree.pruned.empty());
-  TreeParams tighter;
+  TreeOptions tighter;
   tighter.median_log_margin = 3.5;  // cut at -11.5
   EXPECT_EQ(edge_set(build_tree(5, c, tighter, 0).pruned), (std::set<Pair>{{3, 4}}));
 }
@@ -137,7 +137,7 @@ TEST(BuildTree, MedianOfAnEvenCountIsTheMeanOfTheMiddlePair) {
 TEST(BuildTree, FewLinksUseTheAbsoluteThreshold) {
   // With 3 links the tree has 2 edges: the median rule would drag the median halfway to
   // the weak edge, so only the floor decides.
-  const TreeParams params;
+  const TreeOptions params;
   const KinematicTree kept = build_tree(3, {edge(0, 1, -5.0), edge(1, 2, -15.0), edge(0, 2, -30.0)}, params, 0);
   EXPECT_EQ(kept.parent, (std::vector<int>{-1, 0, 1}));
   EXPECT_TRUE(kept.pruned.empty());
@@ -152,11 +152,11 @@ TEST(BuildTree, AnEdgeWithLargeCoincidenceIsNeverAJoint) {
   // against the background: 5.6 px of average coincidence) is pruned, whatever its score.
   std::vector<JointCandidate> c = {edge(0, 1, -5.0), edge(1, 2, -6.0)};
   c[1].coincidence_px = 5.6;
-  const KinematicTree t = build_tree(3, c, TreeParams{}, 0);
+  const KinematicTree t = build_tree(3, c, TreeOptions{}, 0);
   EXPECT_EQ(t.parent, (std::vector<int>{-1, 0, -1}));
   EXPECT_EQ(edge_set(t.pruned), (std::set<Pair>{{1, 2}}));
   c[1].coincidence_px = 0.4;
-  EXPECT_EQ(build_tree(3, c, TreeParams{}, 0).parent, (std::vector<int>{-1, 0, 1}));
+  EXPECT_EQ(build_tree(3, c, TreeOptions{}, 0).parent, (std::vector<int>{-1, 0, 1}));
 }
 
 // Background 0, upper arm 1, forearm 2, the upper arm turning little: the forearm's
@@ -174,25 +174,25 @@ std::vector<JointCandidate> ElbowSeenFromTwoParents(double background_elbow_offs
 }
 
 TEST(BuildTree, AJointSeenFromTwoParentsGoesToTheMoreCoincidentPair) {
-  const KinematicTree t = build_tree(3, ElbowSeenFromTwoParents(0), TreeParams{}, 0);
+  const KinematicTree t = build_tree(3, ElbowSeenFromTwoParents(0), TreeOptions{}, 0);
   EXPECT_EQ(t.parent, (std::vector<int>{-1, 0, 1}));
   EXPECT_EQ(edge_set(t.joints), (std::set<Pair>{{0, 1}, {1, 2}}));
   // Off, the maximum spanning tree hangs the forearm on the background.
-  TreeParams off;
+  TreeOptions off;
   off.same_joint_coincidence_ratio = 0;
   EXPECT_EQ(build_tree(3, ElbowSeenFromTwoParents(0), off, 0).parent, (std::vector<int>{-1, 0, 0}));
   // Two different points are two joints: the stronger stays.
-  EXPECT_EQ(build_tree(3, ElbowSeenFromTwoParents(8), TreeParams{}, 0).parent, (std::vector<int>{-1, 0, 0}));
+  EXPECT_EQ(build_tree(3, ElbowSeenFromTwoParents(8), TreeOptions{}, 0).parent, (std::vector<int>{-1, 0, 0}));
   // Nor does a candidate of nearly the same coincidence take the edge.
   std::vector<JointCandidate> close = ElbowSeenFromTwoParents(0);
   close[2].coincidence_px = 0.8;
-  EXPECT_EQ(build_tree(3, close, TreeParams{}, 0).parent, (std::vector<int>{-1, 0, 0}));
+  EXPECT_EQ(build_tree(3, close, TreeOptions{}, 0).parent, (std::vector<int>{-1, 0, 0}));
 }
 
 TEST(BuildTree, TheFloorAppliesUnderTheMedianRuleToo) {
   // All edges are weak and alike, so the median rule keeps them; the floor still cuts one.
   const std::vector<JointCandidate> c{edge(0, 1, -24.0), edge(1, 2, -25.0), edge(2, 3, -26.0), edge(3, 4, -19.0)};
-  const KinematicTree tree = build_tree(5, c, TreeParams{}, 4);
+  const KinematicTree tree = build_tree(5, c, TreeOptions{}, 4);
   EXPECT_EQ(edge_set(tree.joints), (std::set<Pair>{{3, 4}}));
   EXPECT_EQ(tree.pruned.size(), 3u);
   EXPECT_EQ(tree.parent, (std::vector<int>{-1, -1, -1, 4, -1}));
@@ -202,24 +202,24 @@ TEST(BuildTree, DisconnectedComponentsGetTheirOwnRoots) {
   // {0, 1, 2} with preferred root 1, a star {3, 4, 5, 6} centred on 5, and 7 alone.
   const std::vector<JointCandidate> c{edge(0, 1, -5.0), edge(1, 2, -6.0), edge(3, 5, -5.0),
                                       edge(4, 5, -5.5), edge(5, 6, -6.5), edge(3, 4, -9.0)};
-  const KinematicTree tree = build_tree(8, c, TreeParams{}, 1);
+  const KinematicTree tree = build_tree(8, c, TreeOptions{}, 1);
   EXPECT_EQ(tree.root, 1);
   EXPECT_EQ(tree.parent, (std::vector<int>{1, -1, 1, 5, 5, -1, 5, -1}));
   EXPECT_EQ(tree.joints.size(), 5u);
 
   // Without a preferred root, the root is that of the largest component.
-  EXPECT_EQ(build_tree(8, c, TreeParams{}, -1).root, 5);
+  EXPECT_EQ(build_tree(8, c, TreeOptions{}, -1).root, 5);
   // Equal-sized components: the lower root id wins.
-  EXPECT_EQ(build_tree(4, {edge(2, 3, -5.0), edge(0, 1, -5.0)}, TreeParams{}, -1).root, 0);
+  EXPECT_EQ(build_tree(4, {edge(2, 3, -5.0), edge(0, 1, -5.0)}, TreeOptions{}, -1).root, 0);
   // A two-link component is rooted at the lower id.
-  EXPECT_EQ(build_tree(4, {edge(3, 2, -5.0)}, TreeParams{}, 0).parent, (std::vector<int>{-1, -1, -1, 2}));
+  EXPECT_EQ(build_tree(4, {edge(3, 2, -5.0)}, TreeOptions{}, 0).parent, (std::vector<int>{-1, -1, -1, 2}));
 }
 
 TEST(BuildTree, EmptyAndSingleLinkInputs) {
-  const KinematicTree none = build_tree(0, {}, TreeParams{}, 0);
+  const KinematicTree none = build_tree(0, {}, TreeOptions{}, 0);
   EXPECT_EQ(none.root, -1);
   EXPECT_TRUE(none.parent.empty());
-  const KinematicTree one = build_tree(1, {}, TreeParams{}, 0);
+  const KinematicTree one = build_tree(1, {}, TreeOptions{}, 0);
   EXPECT_EQ(one.root, 0);
   EXPECT_EQ(one.parent, (std::vector<int>{-1}));
 }
@@ -241,7 +241,7 @@ bool acyclic(const std::vector<int>& parent) {
 
 TEST(BuildTree, RandomGraphsGiveAcyclicMaximalForests) {
   std::mt19937 rng(20240607);
-  const TreeParams params;
+  const TreeOptions params;
   for (int trial = 0; trial < 300; ++trial) {
     const int n = std::uniform_int_distribution<int>(1, 12)(rng);
     std::uniform_real_distribution<double> score(-30.0, 0.0);
