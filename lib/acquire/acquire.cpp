@@ -90,6 +90,7 @@ AcquireResult acquire_model(const FrameWindow& w, const AcquireOptions& o) {
     // A stage switched off still reports its progress, so that the steps stay the same.
     if (stage.progress && o.progress) o.progress(stage.progress, stage.done);
     if (stage.enabled && !stage.enabled(o)) continue;
+    s.r.stages.emplace_back(stage.name);
     if (!stage.run(s)) break;
   }
   return std::move(s.r);

@@ -121,6 +121,7 @@ struct AcquireResult {
   int tracks = 0;                          // feature tracks that survived
   int clusters = 0;                        // motion clusters found in them
   double seconds = 0.0;
+  std::vector<std::string> stages;  // the stages that ran, in order, named as README.md lists them
   bool ok() const { return failure == Failure::kNone; }
 };
 

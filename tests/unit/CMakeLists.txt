@@ -18,6 +18,7 @@ if(MARIONETTE_OPENCV_IO)  # features_test reads a picture
             acquire/features_test.cpp acquire/track_cluster_test.cpp acquire/link_split_test.cpp acquire/support_refine_test.cpp
             acquire/colour_parts_test.cpp acquire/hinge_parts_test.cpp acquire/window_colour_test.cpp
             acquire/links_test.cpp acquire/motion_rewalk_test.cpp acquire/pinned_joints_test.cpp
+            acquire/stage_flags_test.cpp
     LIBS marionette_acquire opencv_imgcodecs)
 endif()
 mn_add_test(track_test unit

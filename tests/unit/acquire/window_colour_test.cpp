@@ -10,40 +10,10 @@
 #include <opencv2/core.hpp>
 
 #include "acquire/acquire.h"
+#include "turning_disc.h"
 
 namespace mn::acquire {
 namespace {
-
-constexpr int kW = 240, kH = 180, kFrames = 24;
-
-// A reddish textured disc turning and drifting over a still bluish textured
-// background, from the first frame on, so that the EM around the reference sees two
-// motions and acquisition gets as far as links and their textures.
-FrameWindow TurningDisc() {
-  FrameWindow w;
-  const Vec2 centre{110, 90};
-  for (int i = 0; i < kFrames; ++i) {
-    const Affine2 inv =
-        *compose(Affine2::translation(1.2 * i, 0.5 * i), Affine2::rotation_about(0.03 * i, centre)).inverse();
-    cv::Mat g(kH, kW, CV_8U), c(kH, kW, CV_8UC3);
-    for (int y = 0; y < kH; ++y)
-      for (int x = 0; x < kW; ++x) {
-        const Vec2 d = inv.apply({double(x), double(y)});
-        const bool in_disc = norm(d - centre) < 35;
-        const double v = in_disc ? 130 + 60 * std::sin(0.35 * d.x) * std::cos(0.29 * d.y)
-                                 : 120 + 45 * std::sin(0.23 * x + 0.07 * y) + 35 * std::cos(0.17 * y - 0.11 * x);
-        g.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(v);
-        c.at<cv::Vec3b>(y, x) =
-            in_disc ? cv::Vec3b(cv::saturate_cast<std::uint8_t>(v + 40), cv::saturate_cast<std::uint8_t>(v),
-                                cv::saturate_cast<std::uint8_t>(v - 40))
-                    : cv::Vec3b(cv::saturate_cast<std::uint8_t>(v - 30), cv::saturate_cast<std::uint8_t>(v),
-                                cv::saturate_cast<std::uint8_t>(v + 30));
-      }
-    w.gray.push_back(g);
-    w.rgb.push_back(c);
-  }
-  return w;
-}
 
 bool Same(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && (a.empty() || cv::norm(a, b, cv::NORM_INF) == 0);
