@@ -11,10 +11,19 @@ function(mn_add_test name label)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE
-    MN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    MN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
-    MN_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+  # The folders go only to the sources that name them: they differ from clone to clone, and
+  # on every other source they would keep ccache from sharing the object between clones.
+  foreach(src IN LISTS T_SOURCES)
+    file(READ ${src} text)
+    get_source_file_property(defs ${src} COMPILE_DEFINITIONS)
+    if(text MATCHES "MN_(SOURCE|SHARED|BIN)_DIR" AND NOT defs MATCHES "MN_BIN_DIR")
+      set_property(SOURCE ${src} APPEND PROPERTY COMPILE_DEFINITIONS
+        MN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        MN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+        MN_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+    endif()
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+  endforeach()
   mn_target_defaults(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
