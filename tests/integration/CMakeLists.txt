@@ -44,5 +44,7 @@ if(MARIONETTE_BUILD_FIRMWARE_APP)
   endforeach()
   add_dependencies(daemon_soak_test marionette_cli)
   add_test(NAME daemon_soak_test COMMAND daemon_soak_test)
-  set_tests_properties(daemon_soak_test PROPERTIES LABELS "integration;soak" TIMEOUT 1200)
+  # COST: CTest starts it first, beside the short tests, rather than last and alone (a clone
+  # has no CTestCostData.txt to order by).
+  set_tests_properties(daemon_soak_test PROPERTIES LABELS "integration;soak" TIMEOUT 1200 COST 1000)
 endif()
