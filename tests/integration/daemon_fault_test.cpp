@@ -53,6 +53,9 @@ using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 constexpr int kFrames = 300;
+// How long a whole run may take before a wait gives up: a guard against a hang, not a
+// bound on speed (300 frames take about 5 s on an idle machine, 35 s at load average 15).
+constexpr int kRunDeadlineMs = 180000;
 
 // ------------------------------------------------------------------ the recording
 
@@ -144,7 +147,7 @@ class Daemon {
   }
 
   // Waits for a whole log line containing `needle`; returns that line, "" on timeout or exit.
-  std::string WaitLog(const std::string& needle, int timeout_ms = 20000) {
+  std::string WaitLog(const std::string& needle, int timeout_ms = kRunDeadlineMs) {
     const auto until = Clock::now() + std::chrono::milliseconds(timeout_ms);
     for (;;) {
       const bool running = Running();
@@ -261,11 +264,11 @@ class Client {
   bool Send(std::string_view bytes) { return SendAll(fd_, bytes); }
 
   // Waits until `pred` holds for the lines so far (and whether the stream ended).
-  bool WaitFor(const std::function<bool(const Lines&, bool eof)>& pred, int timeout_ms = 20000) {
+  bool WaitFor(const std::function<bool(const Lines&, bool eof)>& pred, int timeout_ms = kRunDeadlineMs) {
     std::unique_lock<std::mutex> lock(mu_);
     return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return pred(lines_, eof_); });
   }
-  bool WaitEof(int timeout_ms = 30000) {
+  bool WaitEof(int timeout_ms = kRunDeadlineMs) {
     return WaitFor([](const Lines&, bool eof) { return eof; }, timeout_ms);
   }
   Lines lines() const {
@@ -349,7 +352,7 @@ class ClientGroup {
     return std::all_of(fds_.begin(), fds_.end(), [](int fd) { return fd >= 0; });
   }
   // Waits until `pred` holds for every client (its lines, whether its stream ended).
-  bool WaitForEach(const std::function<bool(const Client::Lines&, bool eof)>& pred, int timeout_ms = 30000) {
+  bool WaitForEach(const std::function<bool(const Client::Lines&, bool eof)>& pred, int timeout_ms = kRunDeadlineMs) {
     std::unique_lock<std::mutex> lock(mu_);
     return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] {
       for (std::size_t i = 0; i < lines_.size(); ++i)
@@ -461,9 +464,9 @@ long CountType(const Client::Lines& lines, std::string_view type) {
   return std::count_if(lines.begin(), lines.end(), [&](const std::string& l) { return l.rfind(prefix, 0) == 0; });
 }
 
-// Every pose of the recording, in order, once: what a client connected before the first
-// frame and keeping up must see.
-void ExpectWholeStream(const Client::Lines& lines, const std::string& who) {
+// Every pose of the recording (played `poses / kFrames` times), in order, once: what a
+// client connected before the first frame and keeping up must see.
+void ExpectWholeStream(const Client::Lines& lines, const std::string& who, long poses = kFrames) {
   const Stream s = Summarize(lines);
   EXPECT_EQ(s.invalid, 0) << who << ": lines that are not pose-stream JSON";
   EXPECT_EQ(s.hello, 1) << who;
@@ -472,14 +475,14 @@ void ExpectWholeStream(const Client::Lines& lines, const std::string& who) {
   EXPECT_EQ(s.types[0], "hello") << who;
   EXPECT_EQ(s.types[1], "model") << who;
   EXPECT_EQ(s.types[2], "state") << who;
-  EXPECT_EQ(s.poses, kFrames) << who;
+  EXPECT_EQ(s.poses, poses) << who;
   EXPECT_EQ(s.first_seq, 0) << who;
   EXPECT_EQ(s.gaps, 0) << who << ": seq has gaps";
 }
 
 // The daemon ran the whole recording and exited 0 by itself; returns its fps.
 double ExpectCleanEnd(Daemon& d, const std::string& what) {
-  EXPECT_EQ(d.Wait(30000), 0) << what << "\n" << d.Log();
+  EXPECT_EQ(d.Wait(kRunDeadlineMs), 0) << what << "\n" << d.Log();
   long frames = 0;
   double fps = 0;
   EXPECT_TRUE(ParseStopped(d.Log(), &frames, &fps)) << d.Log();
@@ -550,7 +553,7 @@ TEST(DaemonFault, StalledClientNeitherSlowsNorStarvesOthers) {
     // At the end the daemon waits a while for queues to empty: the stalled client reads
     // then, and gets what its socket held (the stream's start), a gap, and its queue
     // (the newest messages).
-    EXPECT_FALSE(d.WaitLog("the recording ended", 60000).empty()) << d.Log();
+    EXPECT_FALSE(d.WaitLog("the recording ended", kRunDeadlineMs).empty()) << d.Log();
     stalled.Drain(10000);
     EXPECT_TRUE(reader.WaitEof());
     const double fps = ExpectCleanEnd(d, "with a stalled client");
@@ -772,13 +775,13 @@ TEST(DaemonFault, CommandFromAnotherUserIsRefused) {
 // Clients that vanish mid-message, 400 times during one run (connect, read a few bytes or
 // send half a command, close; some with an RST, some after shutting their side): the
 // daemon stays up, and once they are gone its fds are back to what they were early in
-// the run and its RSS within 5 MiB of it. Paced at 25 fps so that the run outlasts them
-// (12 s), and well inside what the daemon keeps up with: a paced recording skips the
-// frames it is late for, as a camera drops them, and this test counts every pose (at 50
-// fps a 640x480 PNG's decoding, 12.8 ms here, plus tracking left no margin on 2 cores).
+// the run and its RSS within 5 MiB of it. The recording is played 4 times (@fast, 1200
+// frames) so that the run outlasts them: a paced one skips the frames the daemon is late
+// for, and on a loaded machine it was so late that it delivered almost none.
 TEST(DaemonFault, VanishingClientsLeakNeitherFdsNorMemory) {
+  constexpr long kPlayed = 4 * kFrames;
   TempDir dir("daemon_vanish");
-  Daemon d(dir.path(), DaemonArgs(dir / "d.sock", false, {"--source.wait_clients=1", "--source.fps=25"}));
+  Daemon d(dir.path(), DaemonArgs(dir / "d.sock", true, {"--source.wait_clients=1", "--source.loop=4"}));
   const int port = d.TcpPort();
   ASSERT_GT(port, 0) << d.Log();
   Client reader(ConnectUnix(dir / "d.sock"), true);
@@ -829,15 +832,19 @@ TEST(DaemonFault, VanishingClientsLeakNeitherFdsNorMemory) {
   const long rss_late = VmRssKib(d.pid());
   const long poses_then = CountType(reader.lines(), "pose");
   ASSERT_TRUE(d.Running()) << "the daemon died\n" << d.Log();
-  EXPECT_LT(poses_then, kFrames) << "the run ended before the late sample: it says nothing";
-  std::printf("400 vanishing clients in %.2f s: fds %d -> %d, VmRSS %ld -> %ld KiB (at pose %ld of %d)\n", churn_s,
-              fds_early, fds_late, rss_early, rss_late, poses_then, kFrames);
+  EXPECT_LT(poses_then, kPlayed) << "the run ended before the late sample: it says nothing";
+  std::printf("400 vanishing clients in %.2f s: fds %d -> %d, VmRSS %ld -> %ld KiB (at pose %ld of %ld)\n", churn_s,
+              fds_early, fds_late, rss_early, rss_late, poses_then, kPlayed);
   EXPECT_EQ(fds_late, fds_early);
   EXPECT_LE(rss_late, rss_early + 5 * 1024);
 
   EXPECT_TRUE(reader.WaitEof());
-  ExpectCleanEnd(d, "after 400 vanishing clients");
-  ExpectWholeStream(reader.lines(), "the reading client");
+  EXPECT_EQ(d.Wait(kRunDeadlineMs), 0) << d.Log();
+  long frames = 0;
+  double fps = 0;
+  EXPECT_TRUE(ParseStopped(d.Log(), &frames, &fps)) << d.Log();
+  EXPECT_EQ(frames, kPlayed);
+  ExpectWholeStream(reader.lines(), "the reading client", kPlayed);
   const std::size_t at = d.Log().find("clients served");
   const std::size_t num = d.Log().rfind(", ", at);
   EXPECT_EQ(std::atol(d.Log().c_str() + num + 2), 401) << "clients served: " << d.Log();

@@ -120,16 +120,17 @@ TEST_F(Daemon, AFastReplayStreamsTheSameMessagesAsMarionetteReplayOnBothSockets)
 
 TEST_F(Daemon, SigtermStopsItWithinASecondEvenWhileAModelIsBeingLearnt) {
   TempDir t("daemon_term");
-  // Paced at 60 fps, the 60-frame window is full after a second; acquisition then takes seconds.
+  // @fast: the 60-frame window fills however loaded the machine is (a paced replay drops
+  // frames when it is, and every drop starts the window again); acquisition then takes seconds.
   ChildProcess d(
       "marionetted",
-      {"--source", "replay:" + rec(), "--source.fps=60", "--listen", "unix:" + t / "p.sock", "--source.wait_clients=1"},
+      {"--source", "replay:" + rec() + "@fast", "--listen", "unix:" + t / "p.sock", "--source.wait_clients=1"},
       t / "daemon.log");
   ASSERT_TRUE(d.wait_for_log("waiting for 1 client", 10)) << d.log();
   ChildProcess client("marionette-client", {"unix:" + t / "p.sock", "--out", t / "c.jsonl"}, t / "c.log");
   const auto t0 = std::chrono::steady_clock::now();
   bool acquiring = false;
-  while (!acquiring && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10)) {
+  while (!acquiring && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
     acquiring = read_file(t / "c.jsonl").find("\"state\":\"acquiring\"") != std::string::npos;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
