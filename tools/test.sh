@@ -63,10 +63,11 @@ stage "release build (-Werror)"
 cmake --preset ci
 cmake --build --preset ci -j "$JOBS"
 
-# The Release tests wait much of their time (paced replays, sockets, the vivid guest), and
-# every test holds under a competing load: the ASan and arm64 builds run beside them at the
-# lowest priority, taking what the tests leave of the cores. Their output is printed when
-# they end.
+# The Release tests wait much of their time (sockets, daemons, the vivid guest): the ASan
+# and arm64 builds run beside them at the lowest priority, taking what the tests leave of
+# the cores (their output is printed when they end). The vivid guest, which mostly waits
+# but whose harness checks want the cores when it does not, runs after the other tests,
+# still beside those builds, which yield to it.
 stage "release: all tests, the ASan and arm64 builds beside them (nice 19)"
 mkdir -p build
 side_log=build/side-builds.log
@@ -83,7 +84,11 @@ side_log=build/side-builds.log
 ) >"$side_log" 2>&1 &
 side_pid=$!
 tests_rc=0
-ctest --preset ci -j "$JOBS" || tests_rc=$?
+ctest --preset ci -j "$JOBS" -LE '^vivid$' || tests_rc=$?
+echo "== release tests but vivid: exit $tests_rc after $((SECONDS - stage_t0)) s"
+vivid_rc=0
+ctest --preset ci -L '^vivid$' || vivid_rc=$?
+[ "$tests_rc" != 0 ] || tests_rc=$vivid_rc
 echo "== release tests: exit $tests_rc after $((SECONDS - stage_t0)) s; waiting for the side builds"
 side_rc=0
 wait "$side_pid" || side_rc=$?
