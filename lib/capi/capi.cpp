@@ -45,8 +45,8 @@ bool config_ok(const mn_config* c) {
          c->message_queue_bytes <= (std::size_t{1} << 30);
 }
 
-mn::pipeline::PipelineConfig pipeline_config(const mn_config& c) {
-  mn::pipeline::PipelineConfig p;
+mn::pipeline::PipelineOptions pipeline_options(const mn_config& c) {
+  mn::pipeline::PipelineOptions p;
   p.window_frames = c.window_frames;
   p.recalibrate_after_lost = c.recalibrate_after_lost;
   p.smooth = c.smooth != 0;
@@ -148,7 +148,7 @@ void mn_config_init(mn_config* c) {
   std::memset(c, 0, sizeof(*c));
   c->struct_size = sizeof(mn_config);
   c->api_version = MN_API_VERSION;
-  const mn::pipeline::PipelineConfig d;
+  const mn::pipeline::PipelineOptions d;
   c->window_frames = d.window_frames;
   c->ring_frames = d.ring_frames;
   c->ring_policy = MN_RING_DROP_OLDEST;
@@ -164,7 +164,7 @@ mn_status mn_memory_required(const mn_config* c, size_t* bytes) {
   if (c->struct_size < kConfigV1 || c->api_version != MN_API_VERSION) return MN_ERROR_VERSION_MISMATCH;
   if (!config_ok(c)) return MN_ERROR_INVALID_ARGUMENT;
   try {
-    *bytes = mn::pipeline::Pipeline::memory_required(pipeline_config(*c), c->width, c->height) +
+    *bytes = mn::pipeline::Pipeline::memory_required(pipeline_options(*c), c->width, c->height) +
              c->message_queue_bytes + kArenaSlack;
     return MN_OK;
   } catch (...) {
@@ -191,7 +191,7 @@ mn_status mn_tracker_create(const mn_config* c, void* arena, size_t arena_bytes,
     t->queue.attach(q, c->message_queue_bytes);
     mn_tracker* raw = t.get();
     t->pipeline = std::make_unique<mn::pipeline::Pipeline>(
-        pipeline_config(*c), [raw](const char* line, std::size_t n) { raw->deliver(line, n); }, t->arena.get());
+        pipeline_options(*c), [raw](const char* line, std::size_t n) { raw->deliver(line, n); }, t->arena.get());
     if (!t->pipeline->reserve(c->width, c->height, nullptr)) return MN_ERROR_OUT_OF_MEMORY;
     *out = t.release();
     return MN_OK;

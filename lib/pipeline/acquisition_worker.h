@@ -29,7 +29,7 @@ struct AcquisitionJob {
   // frame acquisition reads in colour (frame_slots.h).
   cv::Mat reference_rgb;
   acquire::AcquireOptions acquire;
-  track::TrackerConfig tracker;
+  track::TrackerOptions tracker;
   const std::atomic<bool>* cancel = nullptr;  // when set, the job stops at the next stage
 };
 

@@ -23,7 +23,7 @@ const char* state_str(State s) {
 
 namespace {
 
-PipelineConfig normalised(PipelineConfig c) {
+PipelineOptions normalised(PipelineOptions c) {
   // Acquisition needs the reference frame and N_F frames on each side of it.
   c.window_frames = std::max(c.window_frames, 2 * std::max(1, c.acquire.nf) + 1);
   c.ring_frames = c.background_acquisition ? std::max(1, c.ring_frames) : 0;
@@ -33,8 +33,8 @@ PipelineConfig normalised(PipelineConfig c) {
 
 }  // namespace
 
-Pipeline::Pipeline(const PipelineConfig& config, MessageSink sink, Arena* arena)
-    : cfg_(normalised(config)), sink_(std::move(sink)), arena_(arena), smoother_(config.smoothing) {
+Pipeline::Pipeline(const PipelineOptions& options, MessageSink sink, Arena* arena)
+    : cfg_(normalised(options)), sink_(std::move(sink)), arena_(arena), smoother_(options.smoothing) {
   smoother_.set_enabled(cfg_.smooth);
   window_reference_ = acquire::reference_position(cfg_.acquire, cfg_.window_frames);
   if (cfg_.background_acquisition) worker_ = std::make_unique<AcquisitionWorker>();
@@ -42,13 +42,13 @@ Pipeline::Pipeline(const PipelineConfig& config, MessageSink sink, Arena* arena)
 
 Pipeline::~Pipeline() = default;
 
-FrameMemory Pipeline::memory_breakdown(const PipelineConfig& config, int width, int height) {
-  const PipelineConfig c = normalised(config);
+FrameMemory Pipeline::memory_breakdown(const PipelineOptions& options, int width, int height) {
+  const PipelineOptions c = normalised(options);
   return FrameSlots::bytes_required(width, height, c.window_frames, c.ring_frames);
 }
 
-std::size_t Pipeline::memory_required(const PipelineConfig& config, int width, int height) {
-  return memory_breakdown(config, width, height).total();
+std::size_t Pipeline::memory_required(const PipelineOptions& options, int width, int height) {
+  return memory_breakdown(options, width, height).total();
 }
 
 bool Pipeline::reserve(int width, int height, std::string* why) {

@@ -36,13 +36,13 @@ namespace mn::pipeline {
 enum class State { kCalibrating, kAcquiring, kTracking, kLost };
 const char* state_str(State s);
 
-struct PipelineConfig {
+struct PipelineOptions {
   int window_frames = 60;           // the calibration exercise, frames
   int recalibrate_after_lost = 90;  // frames LOST before calibrating again (3 s at 30 fps); 0 = never
   bool smooth = false;              // One Euro smoothing of the poses (off for evaluation)
-  track::OneEuroParams smoothing;
+  track::OneEuroOptions smoothing;
   acquire::AcquireOptions acquire;
-  track::TrackerConfig tracker;
+  track::TrackerOptions tracker;
   bool background_acquisition = false;  // learn the model on a worker thread
   int ring_frames = 90;                 // ... keeping this many frames meanwhile (3 s at 30 fps; README, Memory)
   bool ring_block = false;              // a full ring makes push() wait, instead of dropping its oldest frame
@@ -65,14 +65,14 @@ class Pipeline {
  public:
   /// Frame memory comes from `arena` when given (it must outlive the pipeline and hold
   /// memory_required()), else from one block the pipeline allocates at the first frame.
-  Pipeline(const PipelineConfig& config, MessageSink sink, Arena* arena = nullptr);
+  Pipeline(const PipelineOptions& options, MessageSink sink, Arena* arena = nullptr);
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  /// The frame memory for width x height frames with this config, in bytes, and what it holds.
-  static std::size_t memory_required(const PipelineConfig& config, int width, int height);
-  static FrameMemory memory_breakdown(const PipelineConfig& config, int width, int height);
+  /// The frame memory for width x height frames with these options, in bytes, and what it holds.
+  static std::size_t memory_required(const PipelineOptions& options, int width, int height);
+  static FrameMemory memory_breakdown(const PipelineOptions& options, int width, int height);
 
   /// Fixes the frame size and carves the frame memory now, rather than at the first frame.
   bool reserve(int width, int height, std::string* why);
@@ -153,7 +153,7 @@ class Pipeline {
   void collect(int frame, std::int64_t t_us);
   void keep_in_ring(int frame, std::int64_t t_us);
 
-  PipelineConfig cfg_;
+  PipelineOptions cfg_;
   MessageSink sink_;
   Arena* arena_ = nullptr;
   std::unique_ptr<Arena> own_arena_;

@@ -91,7 +91,7 @@ Affine2 local_transform(const ChainLink& l, const double q[4]) {
   return {lin.a11, lin.a12, lin.a21, lin.a22, l.joint.x - moved.x, l.joint.y - moved.y};
 }
 
-void chain_transforms(const KinematicChain& c, const ChainParams& p, Affine2* out) {
+void chain_transforms(const KinematicChain& c, const ChainState& p, Affine2* out) {
   for (int i = 0; i < c.n; ++i) {
     const Affine2 local = local_transform(c.links[i], p.q[i]);
     out[i] = c.links[i].parent < 0 ? local : compose(out[c.links[i].parent], local);

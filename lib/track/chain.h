@@ -44,7 +44,7 @@ struct KinematicChain {
 
 /// Each link's variable parameters: a root uses all four (tx, ty, angle, log scale), a
 /// child the first two as (angle, log scale along its axis). Zero is the reference pose.
-struct ChainParams {
+struct ChainState {
   double q[kMaxLinks][4] = {};
 };
 
@@ -65,7 +65,7 @@ Affine2 local_transform(const ChainLink& l, const double q[4]);
 
 /// World transforms of every link, parents first: out[i] maps link i's reference pixels
 /// to the current frame.
-void chain_transforms(const KinematicChain& c, const ChainParams& p, Affine2* out);
+void chain_transforms(const KinematicChain& c, const ChainState& p, Affine2* out);
 
 /// The pose-stream view of the transforms: link centroids, angles, scales, joints, tips.
 void chain_pose(const KinematicChain& c, const Model& m, const Affine2* world, Pose* out);

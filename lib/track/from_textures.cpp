@@ -4,7 +4,7 @@
 
 namespace mn::track {
 
-std::unique_ptr<Tracker> tracker_for(const Model& m, const std::vector<cv::Mat>& rgba, const TrackerConfig& config,
+std::unique_ptr<Tracker> tracker_for(const Model& m, const std::vector<cv::Mat>& rgba, const TrackerOptions& options,
                                      std::string* why) {
   std::vector<const std::uint8_t*> px;
   std::vector<std::ptrdiff_t> strides;
@@ -17,11 +17,11 @@ std::unique_ptr<Tracker> tracker_for(const Model& m, const std::vector<cv::Mat>&
     strides.push_back(static_cast<std::ptrdiff_t>(rgba[i].step));
   }
   std::vector<LinkTemplate> templates;
-  if (std::string e = make_templates(m, px, strides, config.max_template_pixels, &templates); !e.empty()) {
+  if (std::string e = make_templates(m, px, strides, options.max_template_pixels, &templates); !e.empty()) {
     if (why) *why = e;
     return nullptr;
   }
-  return Tracker::create(m, templates, config, why);
+  return Tracker::create(m, templates, options, why);
 }
 
 }  // namespace mn::track

@@ -14,7 +14,7 @@ namespace mn::track {
 
 /// The tracker for `m` with `rgba[i]` the texture of m.links[i], or nullptr with the
 /// reason in *why (a texture missing or of the wrong type, a model it cannot track).
-std::unique_ptr<Tracker> tracker_for(const Model& m, const std::vector<cv::Mat>& rgba, const TrackerConfig& config,
+std::unique_ptr<Tracker> tracker_for(const Model& m, const std::vector<cv::Mat>& rgba, const TrackerOptions& options,
                                      std::string* why);
 
 }  // namespace mn::track

@@ -33,15 +33,15 @@ double OneEuroFilter::filter(double x, double t_seconds) {
   t_ = t_seconds;
   // The paper's speed estimate: the new sample against the previous filtered value.
   const double dx = (x - x_hat_) / te;
-  dx_hat_ += smoothing_factor(te, params_.d_cutoff_hz) * (dx - dx_hat_);
-  const double cutoff = params_.min_cutoff_hz + params_.beta * std::fabs(dx_hat_);
+  dx_hat_ += smoothing_factor(te, options_.d_cutoff_hz) * (dx - dx_hat_);
+  const double cutoff = options_.min_cutoff_hz + options_.beta * std::fabs(dx_hat_);
   x_hat_ += smoothing_factor(te, cutoff) * (x - x_hat_);
   return x_hat_;
 }
 
-PoseSmoother::PoseSmoother(OneEuroParams params) : params_(params) {
-  for (auto& f : joints_) f.x = f.y = OneEuroFilter(params_);
-  for (auto& f : tips_) f.x = f.y = OneEuroFilter(params_);
+PoseSmoother::PoseSmoother(OneEuroOptions options) : options_(options) {
+  for (auto& f : joints_) f.x = f.y = OneEuroFilter(options_);
+  for (auto& f : tips_) f.x = f.y = OneEuroFilter(options_);
 }
 
 void PoseSmoother::reset() {

@@ -22,7 +22,7 @@ namespace mn::track {
 ///   positions are ever normalised.
 /// - d_cutoff 1 Hz: the paper's recommendation for the speed estimate; lower makes the
 ///   cutoff react late to a start, higher lets the jitter itself raise the cutoff.
-struct OneEuroParams {
+struct OneEuroOptions {
   double min_cutoff_hz = 1.0;
   // Per px/s of joint speed. The 1 euro demo's 0.007 lags a moving elbow by pixels: on
   // upper-body (300 frames, model from the daemon's own window) the elbows' Mean(Delta)
@@ -37,7 +37,7 @@ struct OneEuroParams {
 /// the sampling period is taken from consecutive timestamps, so irregular rates are fine.
 class OneEuroFilter {
  public:
-  explicit OneEuroFilter(OneEuroParams params = {}) : params_(params) {}
+  explicit OneEuroFilter(OneEuroOptions options = {}) : options_(options) {}
 
   /// The filtered value of sample `x` taken at `t_seconds`. The first sample after
   /// construction or reset() passes through. A timestamp that does not increase (a
@@ -47,10 +47,10 @@ class OneEuroFilter {
   /// Forgets the signal: the next sample passes through.
   void reset() { has_sample_ = false; }
 
-  const OneEuroParams& params() const { return params_; }
+  const OneEuroOptions& options() const { return options_; }
 
  private:
-  OneEuroParams params_;
+  OneEuroOptions options_;
   bool has_sample_ = false;
   double x_hat_ = 0;   // last output
   double dx_hat_ = 0;  // last filtered speed, units per second
@@ -64,7 +64,7 @@ class OneEuroFilter {
 /// allocates.
 class PoseSmoother {
  public:
-  explicit PoseSmoother(OneEuroParams params = {});
+  explicit PoseSmoother(OneEuroOptions options = {});
 
   /// Smooths p's joints and tips using p->t_us. A lost pose is left as it is and every
   /// filter forgets its signal, so the pose after a loss is not dragged towards the pose
@@ -93,7 +93,7 @@ class PoseSmoother {
   // pose's n points), with a fresh filter for each key the previous pose did not have.
   void match(const Key* keys, int n, PointFilters* filters, int* n_live) const;
 
-  OneEuroParams params_;
+  OneEuroOptions options_;
   bool enabled_ = true;
   PointFilters joints_, tips_;
   int n_joints_ = 0, n_tips_ = 0;

@@ -98,14 +98,14 @@ std::string make_templates(const Model& m, const std::vector<const std::uint8_t*
 }
 
 std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkTemplate>& templates,
-                                         const TrackerConfig& config, std::string* why) {
+                                         const TrackerOptions& options, std::string* why) {
   auto fail = [&](std::string reason) {
     if (why) *why = std::move(reason);
     return std::unique_ptr<Tracker>();
   };
   if (const std::string v = validate_model(m); !v.empty()) return fail("invalid model: " + v);
   if (templates.size() != m.links.size()) return fail("need one template per link");
-  if (config.particles < 2) return fail("need at least 2 particles");
+  if (options.particles < 2) return fail("need at least 2 particles");
   if (m.width < 2 || m.height < 2) return fail("frames must be at least 2x2 pixels");
   for (std::size_t i = 0; i < templates.size(); ++i) {
     const LinkTemplate& tm = templates[i];
@@ -119,11 +119,11 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
   }
   std::unique_ptr<Tracker> t(new Tracker());
   t->model_ = m;
-  t->cfg_ = config;
+  t->cfg_ = options;
   if (std::string e = build_chain(m, &t->chain_); !e.empty()) return fail(e);
   t->width_ = m.width;
   t->height_ = m.height;
-  t->n_ = config.particles;
+  t->n_ = options.particles;
 
   // Tips: how far each leaf's support reaches from its joint along its axis.
   for (int c = 0; c < t->chain_.n; ++c) {
@@ -142,7 +142,7 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
   std::size_t tmpl_floats = 0;
   for (const LinkTemplate& tm : templates) tmpl_floats += 4 * tm.x.size();
   const std::size_t n = static_cast<std::size_t>(t->n_);
-  const std::size_t bytes = 3 * px * sizeof(float) + 2 * n * sizeof(ChainParams) + 2 * n * kMaxLinks * sizeof(Affine2) +
+  const std::size_t bytes = 3 * px * sizeof(float) + 2 * n * sizeof(ChainState) + 2 * n * kMaxLinks * sizeof(Affine2) +
                             n * sizeof(kernels::AffineF) + n * sizeof(float) + 3 * n * sizeof(double) +
                             tmpl_floats * sizeof(float) + 64 * (16 + 4 * kMaxLinks);
   t->arena_ = std::make_unique<Arena>(bytes);
@@ -151,8 +151,8 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
   t->frame_ = carve<float>(a, px);
   t->gx_ = carve<float>(a, px);
   t->gy_ = carve<float>(a, px);
-  t->particles_ = carve<ChainParams>(a, n);
-  t->scratch_ = carve<ChainParams>(a, n);
+  t->particles_ = carve<ChainState>(a, n);
+  t->scratch_ = carve<ChainState>(a, n);
   t->world_ = carve<Affine2>(a, n * kMaxLinks);
   t->world_scratch_ = carve<Affine2>(a, n * kMaxLinks);
   t->poses_ = carve<kernels::AffineF>(a, n);
@@ -172,12 +172,12 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
     t->tmpl_[c] = {buf, buf + k, buf + 2 * k, buf + 3 * k, k};
   }
   if (!t->cost_scratch_ || !t->frame_) return fail("the tracker's arena is too small (a bug)");
-  t->rng_ = config.seed;
+  t->rng_ = options.seed;
   t->reset();
   return t;
 }
 
-void Tracker::reset(const ChainParams& start) {
+void Tracker::reset(const ChainState& start) {
   estimate_ = previous_ = last_good_ = start;
   for (double& c : cost_baseline_) c = -1;
   for (int k = 0; k < n_; ++k) particles_[k] = start;
@@ -254,7 +254,7 @@ void Tracker::stage(int i, double spread) {
   std::swap(particle_cost_, cost_scratch_);
 }
 
-void Tracker::refine(ChainParams* p) {
+void Tracker::refine(ChainState* p) {
   const kernels::PlaneF image{frame_, width_, height_, width_}, gx{gx_, width_, height_, width_},
       gy{gy_, width_, height_, width_};
   Affine2 world[kMaxLinks];
@@ -373,7 +373,7 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
   int best = 0;
   for (int k = 1; k < n_; ++k)
     if (particle_cost_[k] < particle_cost_[best]) best = k;
-  ChainParams refined = particles_[best];
+  ChainState refined = particles_[best];
   refine(&refined);
   particles_[best] = refined;
   previous_ = estimate_;

@@ -41,7 +41,7 @@
 
 namespace mn::track {
 
-struct TrackerConfig {
+struct TrackerOptions {
   int particles = 160;
   int max_template_pixels = 1000;  // per link, about: an even grid subsample beyond this
   // Noise per stage (standard deviations): a root's translation (px), rotation (rad) and
@@ -88,16 +88,16 @@ class Tracker {
   /// The tracker for `m` on width x height frames, or nullptr with the reason in *why.
   /// `templates[i]` belongs to m.links[i].
   static std::unique_ptr<Tracker> create(const Model& m, const std::vector<LinkTemplate>& templates,
-                                         const TrackerConfig& config, std::string* why);
+                                         const TrackerOptions& options, std::string* why);
 
   /// Starts again from `start` (default: the reference pose) with the particles around it.
-  void reset(const ChainParams& start = {});
+  void reset(const ChainState& start = {});
 
   /// Tracks one 8-bit gray frame (the model's size). Allocation-free.
   const Pose& track(const std::uint8_t* gray, std::ptrdiff_t stride, int frame, std::int64_t t_us);
 
   const Pose& pose() const { return pose_; }
-  const ChainParams& estimate() const { return estimate_; }
+  const ChainState& estimate() const { return estimate_; }
   const KinematicChain& chain() const { return chain_; }
   /// Eq. 24's per-link mean squared residual at the estimate (after the last track()).
   double link_cost(int chain_index) const { return est_cost_[chain_index]; }
@@ -107,25 +107,25 @@ class Tracker {
   Tracker() = default;
   void load_frame(const std::uint8_t* gray, std::ptrdiff_t stride);
   void stage(int link, double spread);
-  void refine(ChainParams* p);
+  void refine(ChainState* p);
   /// The mean over links of their matching share; *worst_link gets the lowest share.
   double confidence(const Affine2* world, double* worst_link) const;
 
   Model model_;
   KinematicChain chain_;
-  TrackerConfig cfg_;
+  TrackerOptions cfg_;
   int width_ = 0, height_ = 0, n_ = 0;
   std::unique_ptr<Arena> arena_;
   // Arena-backed buffers.
   float *frame_ = nullptr, *gx_ = nullptr, *gy_ = nullptr;
-  ChainParams *particles_ = nullptr, *scratch_ = nullptr;
+  ChainState *particles_ = nullptr, *scratch_ = nullptr;
   Affine2 *world_ = nullptr, *world_scratch_ = nullptr;  // n_ x kMaxLinks
   kernels::AffineF* poses_ = nullptr;
   float* costs_ = nullptr;
   double *weights_ = nullptr, *particle_cost_ = nullptr, *cost_scratch_ = nullptr;
   kernels::Support tmpl_[kMaxLinks];
   // The estimate and its history.
-  ChainParams estimate_, previous_, last_good_;
+  ChainState estimate_, previous_, last_good_;
   double est_cost_[kMaxLinks] = {};
   double cost_baseline_[kMaxLinks] = {};  // per link, its usual cost while tracking goes well
   bool lost_ = false;

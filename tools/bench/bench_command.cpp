@@ -133,7 +133,7 @@ struct AcquireFigures {
 void bench_track(const acquire::AcquireResult& r, const acquire::FrameWindow& window, const std::vector<cv::Mat>& rest,
                  AcquireFigures* f) {
   std::string why;
-  auto tracker = track::tracker_for(r.model, r.textures, track::TrackerConfig{}, &why);
+  auto tracker = track::tracker_for(r.model, r.textures, track::TrackerOptions{}, &why);
   if (!tracker) throw std::runtime_error("bench: cannot track the acquired model: " + why);
   std::vector<const cv::Mat*> frames;
   for (int i = r.model.reference_frame - window.first_index; i < window.size(); ++i) frames.push_back(&window.gray[i]);

@@ -24,7 +24,7 @@ int run_replay(int argc, char** argv) {
   const std::string input = args.positional()[0];
   const std::string out_path = args.required("out");
   if (const auto model_out = args.value("model-out")) require_output_directory(*model_out);
-  pipeline::PipelineConfig cfg;
+  pipeline::PipelineOptions cfg;
   cfg.window_frames = static_cast<int>(args.integer("window", cfg.window_frames, 9, 100000));
   cfg.tracker.particles = static_cast<int>(args.integer("particles", cfg.tracker.particles, 2, 100000));
   cfg.smooth = args.flag("smooth");

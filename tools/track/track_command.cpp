@@ -32,7 +32,7 @@ std::vector<cv::Mat> load_link_textures(const std::string& model_path, const Mod
 }
 
 std::unique_ptr<track::Tracker> make_tracker(const Model& m, const std::vector<cv::Mat>& textures,
-                                             const track::TrackerConfig& config) {
+                                             const track::TrackerOptions& config) {
   std::string why;
   auto tracker = track::tracker_for(m, textures, config, &why);
   if (!tracker) throw std::runtime_error("cannot track this model: " + why);
@@ -51,7 +51,7 @@ int run_track(int argc, char** argv) {
   const std::string input = args.positional()[0];
   const std::string model_path = args.required("model");
   const std::string out_path = args.required("out");
-  track::TrackerConfig cfg;
+  track::TrackerOptions cfg;
   cfg.particles = static_cast<int>(args.integer("particles", cfg.particles, 2, 100000));
   const double fps = args.real("fps", 30.0, 1.0, 1000.0);
 

@@ -20,7 +20,7 @@ std::vector<cv::Mat> load_link_textures(const std::string& model_path, const Mod
 /// The tracker for `m` with `textures` (as load_link_textures gives them). Throws
 /// std::runtime_error with the reason when the model cannot be tracked.
 std::unique_ptr<track::Tracker> make_tracker(const Model& m, const std::vector<cv::Mat>& textures,
-                                             const track::TrackerConfig& config);
+                                             const track::TrackerOptions& config);
 
 int run_track(int argc, char** argv);
 

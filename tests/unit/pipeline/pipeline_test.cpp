@@ -50,7 +50,7 @@ std::vector<std::uint8_t> Noise(int w, int h, unsigned seed) {
 
 TEST(Pipeline, AStillWindowAsksTheUserToMoveWithoutAcquiring) {
   Recorder rec;
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 12;
   Pipeline p(cfg, rec.sink());
   const std::vector<std::uint8_t> still(64 * 48, 90);  // the same flat frame, again and again
@@ -69,7 +69,7 @@ TEST(Pipeline, AStillWindowAsksTheUserToMoveWithoutAcquiring) {
 
 TEST(Pipeline, AWindowThatGivesNoModelSaysWhyAndCalibratesAgain) {
   Recorder rec;
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 12;
   Pipeline p(cfg, rec.sink());
   for (int f = 0; f < 30; ++f) ASSERT_TRUE(p.push(Grey(Noise(64, 48, f), 64, 48), f, f * 33333));
@@ -93,7 +93,7 @@ TEST(Pipeline, AWindowThatGivesNoModelSaysWhyAndCalibratesAgain) {
 
 TEST(Pipeline, RefusesFramesItCannotTakeAndGoesOn) {
   Recorder rec;
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 12;
   Pipeline p(cfg, rec.sink());
   const std::vector<std::uint8_t> frame(64 * 48, 90), small(32 * 24, 90);
@@ -114,7 +114,7 @@ TEST(Pipeline, RefusesFramesItCannotTakeAndGoesOn) {
 
 TEST(Pipeline, TheWindowIsNeverShorterThanAcquisitionNeeds) {
   Recorder rec;
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 3;  // acquisition needs 2 N_F + 1 = 9
   Pipeline p(cfg, rec.sink());
   for (int f = 0; f < 8; ++f) p.push(Grey(Noise(64, 48, f), 64, 48), f, f);
@@ -136,7 +136,7 @@ namespace {
 // touched while the worker reads them.
 TEST(PipelineBackground, FramesArrivingDuringAcquisitionFillTheRingAndItsOverflowIsCounted) {
   Recorder rec;
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 12;
   cfg.background_acquisition = true;
   cfg.ring_frames = 4;
@@ -155,7 +155,7 @@ TEST(PipelineBackground, FramesArrivingDuringAcquisitionFillTheRingAndItsOverflo
 
 TEST(PipelineBackground, RecalibratingDuringAcquisitionAbandonsItsResult) {
   Recorder rec;
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 12;
   cfg.background_acquisition = true;
   Pipeline p(cfg, rec.sink());
@@ -178,7 +178,7 @@ TEST(PipelineBackground, RecalibratingDuringAcquisitionAbandonsItsResult) {
 
 TEST(PipelineBackground, ASequenceGapIsCountedAsDroppedFrames) {
   Recorder rec;
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 12;
   cfg.background_acquisition = true;
   Pipeline p(cfg, rec.sink());
@@ -189,7 +189,7 @@ TEST(PipelineBackground, ASequenceGapIsCountedAsDroppedFrames) {
 }
 
 TEST(PipelineBackground, TheFrameMemoryComesFromTheGivenArena) {
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 12;
   cfg.background_acquisition = true;
   cfg.ring_frames = 6;
@@ -213,7 +213,7 @@ TEST(PipelineBackground, TheFrameMemoryComesFromTheGivenArena) {
 // window's reference frame (the one frame acquisition reads in colour) and the frame
 // being pushed. It was 97.9 MiB while every window frame kept its RGB too.
 TEST(PipelineMemory, TheDefault640x480WindowKeepsGrayAndOneColourFrame) {
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.background_acquisition = true;
   const FrameMemory m = Pipeline::memory_breakdown(cfg, 640, 480);
   const std::size_t gray = 640 * 480, rgb = 3 * gray, slack = 128;  // each plane's alignment
@@ -226,7 +226,7 @@ TEST(PipelineMemory, TheDefault640x480WindowKeepsGrayAndOneColourFrame) {
 }
 
 TEST(PipelineMemory, TheCarvedPlanesAreWhatTheBreakdownSays) {
-  PipelineConfig cfg;
+  PipelineOptions cfg;
   cfg.window_frames = 12;
   cfg.background_acquisition = true;
   cfg.ring_frames = 5;

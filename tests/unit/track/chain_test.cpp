@@ -42,7 +42,7 @@ TEST(Chain, ReferencePoseIsTheIdentity) {
   KinematicChain c;
   ASSERT_EQ(build_chain(ArmModel(), &c), "");
   Affine2 w[kMaxLinks];
-  chain_transforms(c, ChainParams{}, w);
+  chain_transforms(c, ChainState{}, w);
   for (int i = 0; i < c.n; ++i) {
     const Vec2 p = w[i].apply({123.0, 45.0});
     EXPECT_NEAR(p.x, 123.0, 1e-12);
@@ -53,7 +53,7 @@ TEST(Chain, ReferencePoseIsTheIdentity) {
 TEST(Chain, ChildRotatesAboutItsJointAndCarriesItsChildren) {
   KinematicChain c;
   ASSERT_EQ(build_chain(ArmModel(), &c), "");
-  ChainParams p;
+  ChainState p;
   p.q[1][0] = M_PI / 2;  // the upper arm turns 90 degrees (+x towards +y) about (100, 100)
   Affine2 w[kMaxLinks];
   chain_transforms(c, p, w);
@@ -73,7 +73,7 @@ TEST(Chain, ChildRotatesAboutItsJointAndCarriesItsChildren) {
 TEST(Chain, ChildScalesAlongItsAxisOnly) {
   KinematicChain c;
   ASSERT_EQ(build_chain(ArmModel(), &c), "");
-  ChainParams p;
+  ChainState p;
   p.q[2][1] = std::log(1.5);  // the forearm stretches 1.5x from the elbow along +y
   Affine2 w[kMaxLinks];
   chain_transforms(c, p, w);
@@ -88,7 +88,7 @@ TEST(Chain, ChildScalesAlongItsAxisOnly) {
 TEST(Chain, RootIsASimilarityAboutItsCentroid) {
   KinematicChain c;
   ASSERT_EQ(build_chain(ArmModel(), &c), "");
-  ChainParams p;
+  ChainState p;
   p.q[0][0] = 5;
   p.q[0][1] = -3;
   p.q[0][2] = 0.1;
@@ -108,7 +108,7 @@ TEST(Chain, PoseReportsJointsTipsAndAngles) {
   KinematicChain c;
   ASSERT_EQ(build_chain(m, &c), "");
   c.links[2].tip = c.links[2].joint + 55.0 * c.links[2].axis;  // what the tracker sets from the support
-  ChainParams p;
+  ChainState p;
   p.q[2][0] = -M_PI / 2;  // the forearm turns to point +x
   Affine2 w[kMaxLinks];
   chain_transforms(c, p, w);
@@ -152,7 +152,7 @@ TEST(Chain, AForestGivesEachRootItsOwnSimilarity) {
   int roots = 0;
   for (int i = 0; i < c.n; ++i) roots += c.links[i].parent < 0;
   EXPECT_EQ(roots, 2);
-  ChainParams p;
+  ChainState p;
   int second = 0;
   while (c.links[second].id != 3) ++second;
   p.q[second][0] = 7;  // only the second root moves

@@ -17,8 +17,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRate = 30.0;  // Hz, the kiosk camera's
 
-OneEuroParams LowPassOnly(double cutoff_hz) {
-  OneEuroParams p;
+OneEuroOptions LowPassOnly(double cutoff_hz) {
+  OneEuroOptions p;
   p.min_cutoff_hz = cutoff_hz;
   p.beta = 0;
   return p;
@@ -80,7 +80,7 @@ TEST(OneEuroFilter, WithoutBetaItIsAFirstOrderLowPassWithTheClosedFormAlpha) {
 
 // The steady lag behind x = v t, once the start has died away (3 s = 19 time constants).
 double RampLag(double beta) {
-  OneEuroParams p;
+  OneEuroOptions p;
   p.beta = beta;
   OneEuroFilter f(p);
   const double v = 200.0;  // px/s: a slow arm movement

@@ -44,13 +44,13 @@ struct ArmScene {
     model.joints = {{0, 1, {160, 60}, 0.9, 0.1}, {1, 2, {160, 120}, 0.9, 0.1}};
     build_chain(model, &chain);
     // Templates straight from the reference rendering: what acquisition would give.
-    const std::vector<std::uint8_t> ref = render(ChainParams{});
+    const std::vector<std::uint8_t> ref = render(ChainState{});
     templates.resize(3);
     for (int l = 0; l < 3; ++l) {
       const BoxI& b = model.links[l].bbox;
       for (int y = b.y; y < b.y + b.h; ++y)
         for (int x = b.x; x < b.x + b.w; ++x) {
-          if (owner(ChainParams{}, x, y) != l) continue;
+          if (owner(ChainState{}, x, y) != l) continue;
           LinkTemplate& t = templates[l];
           t.x.push_back(float(x));
           t.y.push_back(float(y));
@@ -61,7 +61,7 @@ struct ArmScene {
   }
 
   // Which link shows at pixel (x, y) under p: the forearm over the upper arm over the background.
-  int owner(const ChainParams& p, double x, double y, double* rx = nullptr, double* ry = nullptr) const {
+  int owner(const ChainState& p, double x, double y, double* rx = nullptr, double* ry = nullptr) const {
     Affine2 inv[3];
     inverses(p, inv);
     Vec2 r;
@@ -72,7 +72,7 @@ struct ArmScene {
   }
 
   // The chain's world-to-link transforms under p.
-  void inverses(const ChainParams& p, Affine2* inv) const {
+  void inverses(const ChainState& p, Affine2* inv) const {
     Affine2 w[kMaxLinks];
     chain_transforms(chain, p, w);
     for (int l = 0; l < 3; ++l) inv[l] = *w[l].inverse();
@@ -87,7 +87,7 @@ struct ArmScene {
     return 0;
   }
 
-  std::vector<std::uint8_t> render(const ChainParams& p) const {
+  std::vector<std::uint8_t> render(const ChainState& p) const {
     Affine2 inv[3];
     inverses(p, inv);  // once per frame, not per pixel
     std::vector<std::uint8_t> img(kW * kH);
@@ -102,8 +102,8 @@ struct ArmScene {
 
   // A swing of both joints from the reference pose (t = 0): shoulder +-0.5 rad over 40
   // frames, elbow +-0.7 rad over 28.
-  static ChainParams motion(int t) {
-    ChainParams p;
+  static ChainState motion(int t) {
+    ChainState p;
     p.q[1][0] = 0.5 * std::sin(2 * M_PI * t / 40.0);
     p.q[2][0] = 0.7 * std::sin(2 * M_PI * t / 28.0);
     return p;

@@ -14,7 +14,7 @@ namespace {
 
 using testing::ArmScene;
 
-double JointError(const Pose& pose, const ArmScene& s, const ChainParams& truth, int joint) {
+double JointError(const Pose& pose, const ArmScene& s, const ChainState& truth, int joint) {
   Affine2 w[kMaxLinks];
   chain_transforms(s.chain, truth, w);
   const ModelJoint& mj = s.model.joints[joint];
@@ -34,7 +34,7 @@ TEST(Tracker, FollowsASwingingArmToASubPixelJointError) {
   double worst = 0, sum = 0;
   int n = 0;
   for (int f = 1; f <= 60; ++f) {
-    const ChainParams truth = ArmScene::motion(f);
+    const ChainState truth = ArmScene::motion(f);
     const auto img = s.render(truth);
     const Pose& p = t->track(img.data(), ArmScene::kW, f, f * 33333);
     ASSERT_EQ(p.state, TrackState::kTracking) << "frame " << f;
@@ -58,7 +58,7 @@ TEST(Tracker, ReportsLostOnBlankFramesAndRecovers) {
   const std::vector<std::uint8_t> black(ArmScene::kW * ArmScene::kH, 0);
   int lost_at = -1, back_at = -1;
   for (int f = 1; f <= 50; ++f) {
-    const ChainParams truth = ArmScene::motion(f);
+    const ChainState truth = ArmScene::motion(f);
     const bool blank = f >= 15 && f < 25;
     const auto img = blank ? black : s.render(truth);
     const Pose& p = t->track(img.data(), ArmScene::kW, f, 0);
@@ -100,7 +100,7 @@ TEST(Tracker, OnceTheSearchFindsTheArmAgainTheNextFrameIsTracking) {
   ArmScene s;
   const std::vector<LinkTemplate> templates = ThinBackground(s);
   std::string why;
-  TrackerConfig cfg;
+  TrackerOptions cfg;
   std::vector<std::vector<std::uint8_t>> frames(71);  // the same frames for every seed
   for (int f = 1; f <= 70; ++f)
     frames[f] =
@@ -141,7 +141,7 @@ TEST(Tracker, StaysLostWhileTheArmIsGone) {
           static_cast<std::uint8_t>(std::lround(std::clamp(ArmScene::texture(0, x, y), 0.0f, 255.0f)));
   const std::vector<std::uint8_t> black(ArmScene::kW * ArmScene::kH, 0);
   std::string why;
-  TrackerConfig cfg;
+  TrackerOptions cfg;
   for (std::uint64_t seed = 1; seed <= 2; ++seed) {
     cfg.seed = seed;
     auto t = Tracker::create(s.model, templates, cfg, &why);
