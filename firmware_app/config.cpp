@@ -93,8 +93,8 @@ bool parse_bool(const std::string& v, bool* out, std::string* why) {
 
 // ---- the keys -------------------------------------------------------------------------
 
-using Setter = bool (*)(const std::string& value, DaemonConfig* cfg, std::string* why);
-using Getter = std::string (*)(const DaemonConfig& cfg);
+using Setter = bool (*)(const std::string& value, DaemonOptions* cfg, std::string* why);
+using Getter = std::string (*)(const DaemonOptions& cfg);
 
 struct Key {
   const char* section;
@@ -104,30 +104,30 @@ struct Key {
   Getter get;
 };
 
-template <int DaemonConfig::*M, int Lo, int Hi>
-bool set_int(const std::string& v, DaemonConfig* c, std::string* why) {
+template <int DaemonOptions::*M, int Lo, int Hi>
+bool set_int(const std::string& v, DaemonOptions* c, std::string* why) {
   long long x = 0;
   if (!parse_integer(v, Lo, Hi, &x, why)) return false;
   c->*M = static_cast<int>(x);
   return true;
 }
-template <int DaemonConfig::*M>
-std::string get_int(const DaemonConfig& c) {
+template <int DaemonOptions::*M>
+std::string get_int(const DaemonOptions& c) {
   return std::to_string(c.*M);
 }
 
-template <bool DaemonConfig::*M>
-bool set_bool(const std::string& v, DaemonConfig* c, std::string* why) {
+template <bool DaemonOptions::*M>
+bool set_bool(const std::string& v, DaemonOptions* c, std::string* why) {
   return parse_bool(v, &(c->*M), why);
 }
-template <bool DaemonConfig::*M>
-std::string get_bool(const DaemonConfig& c) {
+template <bool DaemonOptions::*M>
+std::string get_bool(const DaemonOptions& c) {
   return c.*M ? "true" : "false";
 }
 
 // Model paths: any text, empty meaning "none".
-template <std::string DaemonConfig::*M>
-bool set_string(const std::string& v, DaemonConfig* c, std::string* why) {
+template <std::string DaemonOptions::*M>
+bool set_string(const std::string& v, DaemonOptions* c, std::string* why) {
   if (v.find('\0') != std::string::npos) {
     *why = "holds a NUL byte";
     return false;
@@ -135,19 +135,19 @@ bool set_string(const std::string& v, DaemonConfig* c, std::string* why) {
   c->*M = v;
   return true;
 }
-template <std::string DaemonConfig::*M>
-std::string get_string(const DaemonConfig& c) {
+template <std::string DaemonOptions::*M>
+std::string get_string(const DaemonOptions& c) {
   return c.*M;
 }
 
-bool set_source_uri(const std::string& v, DaemonConfig* c, std::string* why) {
+bool set_source_uri(const std::string& v, DaemonOptions* c, std::string* why) {
   SourceUri parsed;
   if (!v.empty() && !parse_source_uri(v, &parsed, why)) return false;
   c->source_uri = v;  // empty: required later (validate_config), e.g. from --source
   return true;
 }
 
-bool set_fps(const std::string& v, DaemonConfig* c, std::string* why) {
+bool set_fps(const std::string& v, DaemonOptions* c, std::string* why) {
   double x = 0;
   if (!parse_number(v, &x, why)) return false;
   if (x < 1 || x > 1000) {
@@ -157,9 +157,9 @@ bool set_fps(const std::string& v, DaemonConfig* c, std::string* why) {
   c->source_fps = x;
   return true;
 }
-std::string get_fps(const DaemonConfig& c) { return format_double(c.source_fps); }
+std::string get_fps(const DaemonOptions& c) { return format_double(c.source_fps); }
 
-bool set_source_format(const std::string& v, DaemonConfig* c, std::string* why) {
+bool set_source_format(const std::string& v, DaemonOptions* c, std::string* why) {
   for (const char* f : {"auto", "YUYV", "NV12", "GREY", "MJPEG"})
     if (v == f) {
       c->source_format = v;
@@ -169,7 +169,7 @@ bool set_source_format(const std::string& v, DaemonConfig* c, std::string* why) 
   return false;
 }
 
-bool set_stats_interval(const std::string& v, DaemonConfig* c, std::string* why) {
+bool set_stats_interval(const std::string& v, DaemonOptions* c, std::string* why) {
   double x = 0;
   if (!parse_number(v, &x, why)) return false;
   if (x != 0 && (x < 0.1 || x > 3600)) {
@@ -179,9 +179,9 @@ bool set_stats_interval(const std::string& v, DaemonConfig* c, std::string* why)
   c->stats_interval_s = x;
   return true;
 }
-std::string get_stats_interval(const DaemonConfig& c) { return format_double(c.stats_interval_s); }
+std::string get_stats_interval(const DaemonOptions& c) { return format_double(c.stats_interval_s); }
 
-bool set_socket_mode(const std::string& v, DaemonConfig* c, std::string* why) {
+bool set_socket_mode(const std::string& v, DaemonOptions* c, std::string* why) {
   // Octal as chmod(1) takes it; setuid/setgid/sticky bits mean nothing on a socket.
   if (v.empty() || v.size() > 4 || v.find_first_not_of("01234567") != std::string::npos) {
     *why = "not an octal mode: " + quoted(v) + " (e.g. 0660)";
@@ -195,13 +195,13 @@ bool set_socket_mode(const std::string& v, DaemonConfig* c, std::string* why) {
   c->socket_mode = mode;
   return true;
 }
-std::string get_socket_mode(const DaemonConfig& c) {
+std::string get_socket_mode(const DaemonOptions& c) {
   char buf[16];
   std::snprintf(buf, sizeof buf, "%04o", c.socket_mode);
   return buf;
 }
 
-bool set_listen(const std::string& v, DaemonConfig* c, std::string* why) {
+bool set_listen(const std::string& v, DaemonOptions* c, std::string* why) {
   std::vector<ListenAddress> list;
   std::string_view rest = v;
   while (true) {
@@ -225,7 +225,7 @@ bool set_listen(const std::string& v, DaemonConfig* c, std::string* why) {
   c->listen = std::move(list);
   return true;
 }
-std::string get_listen(const DaemonConfig& c) {
+std::string get_listen(const DaemonOptions& c) {
   std::string s;
   for (const ListenAddress& a : c.listen) s += (s.empty() ? "" : ", ") + a.text;
   return s;
@@ -234,7 +234,7 @@ std::string get_listen(const DaemonConfig& c) {
 constexpr LogLevel kLevels[] = {LogLevel::kErr, LogLevel::kWarning, LogLevel::kNotice, LogLevel::kInfo,
                                 LogLevel::kDebug};
 
-bool set_log_level(const std::string& v, DaemonConfig* c, std::string* why) {
+bool set_log_level(const std::string& v, DaemonOptions* c, std::string* why) {
   for (LogLevel l : kLevels)
     if (v == log_level_name(l)) {
       c->log_level = l;
@@ -243,9 +243,9 @@ bool set_log_level(const std::string& v, DaemonConfig* c, std::string* why) {
   *why = "not a level: " + quoted(v) + " (err, warning, notice, info, debug)";
   return false;
 }
-std::string get_log_level(const DaemonConfig& c) { return log_level_name(c.log_level); }
+std::string get_log_level(const DaemonOptions& c) { return log_level_name(c.log_level); }
 
-using C = DaemonConfig;
+using C = DaemonOptions;
 // File order; marionetted.conf.example follows it.
 constexpr Key kKeys[] = {
     {"source", "uri", false, set_source_uri, get_string<&C::source_uri>},
@@ -307,7 +307,7 @@ struct ParseState {
   const std::string* text = nullptr;
   std::size_t pos = 0;
   int line = 0;  // the line inih is working on: it asks for a line, then handles it
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   int set_on_line[kKeyCount] = {};
   int error_line = 0;  // the first problem we found ourselves, 0 = none
   std::string error;
@@ -419,7 +419,7 @@ int on_key(void* user, const char* section, const char* name, const char* value)
   return 1;
 }
 
-bool set_by_option(std::string_view option, const std::string& value, DaemonConfig* cfg, std::string* error) {
+bool set_by_option(std::string_view option, const std::string& value, DaemonOptions* cfg, std::string* error) {
   const std::size_t dot = option.find('.');
   const std::string section(option.substr(0, dot == std::string_view::npos ? 0 : dot));
   const std::string name(dot == std::string_view::npos ? option : option.substr(dot + 1));
@@ -450,7 +450,7 @@ const char* log_level_name(LogLevel level) {
   return "info";
 }
 
-bool parse_config_text(const std::string& text, const std::string& name, DaemonConfig* cfg, std::string* error) {
+bool parse_config_text(const std::string& text, const std::string& name, DaemonOptions* cfg, std::string* error) {
   ParseState st;
   st.text = &text;
   st.cfg = *cfg;
@@ -471,7 +471,7 @@ bool parse_config_text(const std::string& text, const std::string& name, DaemonC
   return true;
 }
 
-bool load_config_file(const std::string& path, DaemonConfig* cfg, std::string* error) {
+bool load_config_file(const std::string& path, DaemonOptions* cfg, std::string* error) {
   auto failed = [&](const char* what) {
     if (error) *error = path + ": " + what + " (" + std::strerror(errno) + ")";
     return false;
@@ -500,14 +500,14 @@ bool load_config_file(const std::string& path, DaemonConfig* cfg, std::string* e
     text.append(buf, static_cast<std::size_t>(n));
   }
   ::close(fd);
-  DaemonConfig parsed = *cfg;
+  DaemonOptions parsed = *cfg;
   if (!parse_config_text(text, path, &parsed, error)) return false;
   parsed.source_file = path;
   *cfg = std::move(parsed);
   return true;
 }
 
-bool apply_override(const std::string& assignment, DaemonConfig* cfg, std::string* error) {
+bool apply_override(const std::string& assignment, DaemonOptions* cfg, std::string* error) {
   const std::size_t eq = assignment.find('=');
   const std::string_view option = trim(std::string_view(assignment).substr(0, eq));
   if (eq == std::string::npos) {
@@ -599,12 +599,12 @@ bool parse_source_uri(const std::string& text, SourceUri* out, std::string* erro
   return true;
 }
 
-std::string validate_config(const DaemonConfig& cfg) {
+std::string validate_config(const DaemonOptions& cfg) {
   if (cfg.source_uri.empty()) return "no source: set [source] uri in the config file, or pass --source";
   // Every value goes back through its key's parser, so a config built in code meets the
   // same ranges as one read from a file.
   for (const Key& k : kKeys) {
-    DaemonConfig scratch = cfg;
+    DaemonOptions scratch = cfg;
     std::string why;
     if (!k.set(k.get(cfg), &scratch, &why)) return std::string("[") + k.section + "] " + k.name + ": " + why;
   }
@@ -618,14 +618,14 @@ std::string validate_config(const DaemonConfig& cfg) {
   return "";
 }
 
-std::vector<std::string> keys_needing_restart(const DaemonConfig& old_cfg, const DaemonConfig& new_cfg) {
+std::vector<std::string> keys_needing_restart(const DaemonOptions& old_cfg, const DaemonOptions& new_cfg) {
   std::vector<std::string> keys;
   for (const Key& k : kKeys)
     if (!k.live && k.get(old_cfg) != k.get(new_cfg)) keys.push_back(std::string(k.section) + "." + k.name);
   return keys;
 }
 
-std::string format_config(const DaemonConfig& cfg) {
+std::string format_config(const DaemonOptions& cfg) {
   std::string out;
   const char* section = "";
   for (const Key& k : kKeys) {

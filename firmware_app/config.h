@@ -48,7 +48,7 @@ enum class LogLevel { kErr = 3, kWarning = 4, kNotice = 5, kInfo = 6, kDebug = 7
 /// "err", "warning", "notice", "info" or "debug".
 const char* log_level_name(LogLevel level);
 
-struct DaemonConfig {
+struct DaemonOptions {
   // [source]
   std::string source_uri;                       // required: v4l2:/dev/videoN | libcamera:ID | replay:PATH[@fast]
   int source_loop = 1;                          // replay: times to play the recording, 0 = forever
@@ -83,17 +83,17 @@ struct DaemonConfig {
 /// Parses INI text into *cfg: the keys it sets replace those in *cfg, the others keep
 /// their value. On error *cfg is untouched, and *error is "NAME:LINE: [section] key:
 /// reason" (or "NAME:LINE: reason" for a line that is not a key), NAME being `name`.
-bool parse_config_text(const std::string& text, const std::string& name, DaemonConfig* cfg, std::string* error);
+bool parse_config_text(const std::string& text, const std::string& name, DaemonOptions* cfg, std::string* error);
 
 /// Reads and parses `path` (as parse_config_text, NAME = path) and sets cfg->source_file.
 /// An unreadable file gives "PATH: cannot open (reason)".
-bool load_config_file(const std::string& path, DaemonConfig* cfg, std::string* error);
+bool load_config_file(const std::string& path, DaemonOptions* cfg, std::string* error);
 
 /// Applies one command-line override "section.key=value" (e.g. "pipeline.particles=200"),
 /// parsed by the same code as the file. The error names the option: "--pipeline.particles:
 /// 1 is out of range 2..100000". A later override of the same key wins; "server.listen"
 /// replaces the whole list.
-bool apply_override(const std::string& assignment, DaemonConfig* cfg, std::string* error);
+bool apply_override(const std::string& assignment, DaemonOptions* cfg, std::string* error);
 
 /// Parses one listen address (see ListenAddress). A unix PATH is non-empty and shorter
 /// than 108 bytes (sockaddr_un); a tcp HOST is an IPv4/IPv6 literal or "localhost".
@@ -107,18 +107,18 @@ bool parse_source_uri(const std::string& text, SourceUri* out, std::string* erro
 /// distinct, [model] autosave has a [model] save path, a replay's wait_clients can be
 /// reached. Keys that only matter for replay are not checked for other sources. Returns ""
 /// when fine, else the first problem, naming the key(s).
-std::string validate_config(const DaemonConfig& cfg);
+std::string validate_config(const DaemonOptions& cfg);
 
 /// The names ("section.key") of the keys whose values differ between the two configs and
 /// that a SIGHUP cannot apply to the running daemon, in file order. Live keys: log.level,
 /// server.stats_interval_s, server.max_clients, server.client_queue_kib (new clients get
 /// the new size), pipeline.smooth, model.save, model.autosave.
-std::vector<std::string> keys_needing_restart(const DaemonConfig& old_cfg, const DaemonConfig& new_cfg);
+std::vector<std::string> keys_needing_restart(const DaemonOptions& old_cfg, const DaemonOptions& new_cfg);
 
 /// The config as INI text, every key in file order; parse_config_text reads it back to
 /// the same values as long as each line fits inih's 199 bytes (a value read from a file
 /// can come back 2 bytes longer: "key=value" is written "key = value"). For logging the
 /// effective configuration and for tests.
-std::string format_config(const DaemonConfig& cfg);
+std::string format_config(const DaemonOptions& cfg);
 
 }  // namespace mn::daemon

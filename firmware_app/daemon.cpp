@@ -108,8 +108,8 @@ int parse_command_line(int argc, char** argv, CommandLine* cl) {
 }
 
 // The file, then the command line over it, then the checks across keys.
-bool build_config(const CommandLine& cl, DaemonConfig* out, std::string* why) {
-  DaemonConfig c;
+bool build_config(const CommandLine& cl, DaemonOptions* out, std::string* why) {
+  DaemonOptions c;
   if (!cl.config_file.empty() && !load_config_file(cl.config_file, &c, why)) return false;
   for (const std::string& o : cl.overrides) {
     // "+ADDR" adds a listen address to the ones the command line already gave.
@@ -160,7 +160,7 @@ struct StatsWindow {
 };
 
 struct Daemon {
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   CommandLine cl;
   std::unique_ptr<Source> source;
   mn_tracker* tracker = nullptr;
@@ -194,7 +194,7 @@ struct Daemon {
   }
 
   void reload() {
-    DaemonConfig next;
+    DaemonOptions next;
     std::string why;
     if (!build_config(cl, &next, &why)) {
       log(LogLevel::kErr, "SIGHUP: config not reloaded, keeping the running one: %s", why.c_str());

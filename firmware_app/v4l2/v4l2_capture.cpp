@@ -102,16 +102,16 @@ struct Capture::Buffer {
   bool queued = false;  // with the driver (ours to re-queue when false)
 };
 
-Capture::Capture(std::unique_ptr<Device> device, CaptureSettings settings, EventSink events, Clock clock)
+Capture::Capture(std::unique_ptr<Device> device, CaptureOptions options, EventSink events, Clock clock)
     : device_(std::move(device)),
-      settings_(std::move(settings)),
+      options_(std::move(options)),
       events_(std::move(events)),
       clock_(std::move(clock)),
       buffers_(new Buffer[kMaxBuffers]),
-      device_json_(json_escaped(settings_.device)) {
+      device_json_(json_escaped(options_.device)) {
   if (!clock_.now_us) clock_.now_us = monotonic_us;  // (clock.cpp, the daemon's one clock)
   if (!clock_.sleep_us) clock_.sleep_us = system_sleep_us;
-  reopen_delay_ms_ = settings_.reopen_initial_ms;
+  reopen_delay_ms_ = options_.reopen_initial_ms;
 }
 
 Capture::~Capture() { stop(); }
@@ -119,7 +119,7 @@ Capture::~Capture() { stop(); }
 bool Capture::streaming() const { return open_; }
 
 void Capture::say(Level level, const std::string& text) const {
-  if (events_) events_(level, settings_.device + ": " + text);
+  if (events_) events_(level, options_.device + ": " + text);
 }
 
 bool Capture::open(std::string* why) {
@@ -134,7 +134,7 @@ bool Capture::open(std::string* why) {
 }
 
 bool Capture::start(std::string* why) {
-  const std::string& dev = settings_.device;
+  const std::string& dev = options_.device;
   int r = device_->open(dev.c_str());
   if (r < 0) {
     *why = dev + ": " + errno_text(r);
@@ -174,7 +174,7 @@ bool Capture::start(std::string* why) {
 }
 
 bool Capture::negotiate(std::string* why) {
-  const std::string& dev = settings_.device;
+  const std::string& dev = options_.device;
   std::vector<std::uint32_t> offered;
   for (std::uint32_t i = 0; i < 64; ++i) {
     v4l2_fmtdesc d{};
@@ -186,13 +186,13 @@ bool Capture::negotiate(std::string* why) {
   std::string offered_text;
   for (std::uint32_t f : offered) offered_text += (offered_text.empty() ? "" : ", ") + fourcc_name(f);
   std::uint32_t chosen = 0;
-  if (settings_.fourcc != 0) {
-    if (std::find(offered.begin(), offered.end(), settings_.fourcc) == offered.end()) {
-      *why = dev + ": does not offer " + fourcc_name(settings_.fourcc) + " (it offers " +
+  if (options_.fourcc != 0) {
+    if (std::find(offered.begin(), offered.end(), options_.fourcc) == offered.end()) {
+      *why = dev + ": does not offer " + fourcc_name(options_.fourcc) + " (it offers " +
              (offered_text.empty() ? "nothing" : offered_text) + ")";
       return false;
     }
-    chosen = settings_.fourcc;
+    chosen = options_.fourcc;
   } else {
     for (std::uint32_t f : kWantedFormats)
       if (std::find(offered.begin(), offered.end(), f) != offered.end()) {
@@ -208,8 +208,8 @@ bool Capture::negotiate(std::string* why) {
 
   v4l2_format fmt{};
   fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  fmt.fmt.pix.width = static_cast<std::uint32_t>(settings_.width);
-  fmt.fmt.pix.height = static_cast<std::uint32_t>(settings_.height);
+  fmt.fmt.pix.width = static_cast<std::uint32_t>(options_.width);
+  fmt.fmt.pix.height = static_cast<std::uint32_t>(options_.height);
   fmt.fmt.pix.pixelformat = chosen;
   fmt.fmt.pix.field = V4L2_FIELD_NONE;
   int r = device_->ioctl(VIDIOC_S_FMT, &fmt);
@@ -242,8 +242,8 @@ bool Capture::negotiate(std::string* why) {
   if (p.field != V4L2_FIELD_NONE && p.field != V4L2_FIELD_ANY)
     say(Level::kWarning, "the driver delivers interlaced fields (field " + std::to_string(p.field) +
                              "); they are tracked as whole frames");
-  if (w != settings_.width || h != settings_.height)
-    say(Level::kInfo, "asked for " + std::to_string(settings_.width) + "x" + std::to_string(settings_.height) +
+  if (w != options_.width || h != options_.height)
+    say(Level::kInfo, "asked for " + std::to_string(options_.width) + "x" + std::to_string(options_.height) +
                           ", the driver gave " + std::to_string(w) + "x" + std::to_string(h));
   // A device coming back after an unplug must deliver what the tracker was made for.
   if (ever_opened_ && (w != negotiated_.width || h != negotiated_.height || chosen != negotiated_.fourcc)) {
@@ -265,9 +265,9 @@ bool Capture::negotiate(std::string* why) {
   negotiated_.fps = 0;
   if (device_->ioctl(VIDIOC_G_PARM, &parm) == 0 && (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME)) {
     parm.parm.capture.timeperframe.numerator = 1000;
-    parm.parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(std::lround(settings_.fps * 1000));
+    parm.parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(std::lround(options_.fps * 1000));
     if ((r = device_->ioctl(VIDIOC_S_PARM, &parm)) < 0)
-      say(Level::kWarning, "VIDIOC_S_PARM " + std::to_string(settings_.fps) + " fps: " + errno_text(r));
+      say(Level::kWarning, "VIDIOC_S_PARM " + std::to_string(options_.fps) + " fps: " + errno_text(r));
   }
   const v4l2_fract& tpf = parm.parm.capture.timeperframe;
   if (tpf.numerator != 0 && tpf.denominator != 0)
@@ -276,11 +276,11 @@ bool Capture::negotiate(std::string* why) {
 }
 
 bool Capture::map_buffers(std::string* why) {
-  const std::string& dev = settings_.device;
+  const std::string& dev = options_.device;
   v4l2_requestbuffers req{};
   int r = -EINVAL;
   // Fewer buffers when the driver refuses the count (ENOMEM), never under 2.
-  for (int count = std::clamp(settings_.buffers, 2, kMaxBuffers); count >= 2; --count) {
+  for (int count = std::clamp(options_.buffers, 2, kMaxBuffers); count >= 2; --count) {
     req = {};
     req.count = static_cast<std::uint32_t>(count);
     req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -367,7 +367,7 @@ void Capture::lost(const std::string& what) {
   ++counters_.reopens;  // counted when closed: the reopen is what follows
   lost_since_us_ = now();
   next_reopen_us_ = lost_since_us_;  // the first attempt at once (a stall), then with back-off
-  reopen_delay_ms_ = settings_.reopen_initial_ms;
+  reopen_delay_ms_ = options_.reopen_initial_ms;
   say(Level::kWarning, what + ": closed; reopening until it is back");
 }
 
@@ -379,12 +379,12 @@ bool Capture::restart_stream(std::string* why) {
   int r = 0;
   for (int i = 0; i < buffer_count_; ++i)
     if ((r = queue(i)) < 0) {
-      *why = settings_.device + ": VIDIOC_QBUF after a stream restart: " + errno_text(r);
+      *why = options_.device + ": VIDIOC_QBUF after a stream restart: " + errno_text(r);
       return false;
     }
   r = device_->ioctl(VIDIOC_STREAMON, &type);
   if (r < 0) {
-    *why = settings_.device + ": VIDIOC_STREAMON after a stream restart: " + errno_text(r);
+    *why = options_.device + ": VIDIOC_STREAMON after a stream restart: " + errno_text(r);
     return false;
   }
   have_sequence_ = false;
@@ -406,14 +406,14 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
         ++counters_.io_errors;
         say(Level::kWarning, "VIDIOC_QBUF: input/output error (the driver's queue failed): restarting the stream");
         if (restart_stream(&reason)) {
-          *why = settings_.device + ": I/O error";
+          *why = options_.device + ": I/O error";
           return Source::Next::kRetry;
         }
       }
       lost(r == -ENODEV      ? "the device is gone (ENODEV: unplugged?)"
            : !reason.empty() ? reason
                              : "VIDIOC_QBUF: " + errno_text(r));
-      *why = settings_.device + ": lost";
+      *why = options_.device + ": lost";
       return Source::Next::kRetry;
     }
   }
@@ -422,7 +422,7 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
     // Away (unplugged, or reopening after a stall): try again when the back-off says.
     const std::int64_t wait_us = next_reopen_us_ - now();
     if (wait_us > 0) {
-      clock_.sleep_us(std::min<std::int64_t>(wait_us, static_cast<std::int64_t>(settings_.poll_timeout_ms) * 1000));
+      clock_.sleep_us(std::min<std::int64_t>(wait_us, static_cast<std::int64_t>(options_.poll_timeout_ms) * 1000));
       if (next_reopen_us_ - now() > 0) return Source::Next::kRetry;
     }
     std::string reason;
@@ -431,7 +431,7 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
       if (reason != last_reopen_failure_) say(Level::kInfo, "not back yet: " + reason);
       last_reopen_failure_ = reason;
       next_reopen_us_ = now() + static_cast<std::int64_t>(reopen_delay_ms_) * 1000;
-      reopen_delay_ms_ = std::min(std::max(1, reopen_delay_ms_ * 2), settings_.reopen_max_ms);
+      reopen_delay_ms_ = std::min(std::max(1, reopen_delay_ms_ * 2), options_.reopen_max_ms);
       return Source::Next::kRetry;
     }
     last_reopen_failure_.clear();
@@ -443,9 +443,9 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
   }
 
   // Silence, whatever the driver says meanwhile (timeouts, EAGAIN): restart, then reopen.
-  if (now() - last_frame_us_ >= static_cast<std::int64_t>(settings_.stall_ms) * 1000) {
+  if (now() - last_frame_us_ >= static_cast<std::int64_t>(options_.stall_ms) * 1000) {
     ++counters_.stalls;
-    const std::string silent = "no frame for " + std::to_string(settings_.stall_ms) + " ms";
+    const std::string silent = "no frame for " + std::to_string(options_.stall_ms) + " ms";
     if (stalled_once_) {
       lost(silent + " after a stream restart");
     } else {
@@ -455,11 +455,11 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
       stalled_once_ = true;
       last_frame_us_ = now();
     }
-    *why = settings_.device + ": " + silent;
+    *why = options_.device + ": " + silent;
     return Source::Next::kRetry;
   }
 
-  int r = device_->poll(settings_.poll_timeout_ms);
+  int r = device_->poll(options_.poll_timeout_ms);
   if (r < 0) {
     ++counters_.interrupted;  // EINTR: a signal; the frame loop answers it and calls again
     return Source::Next::kRetry;
@@ -482,7 +482,7 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
   }
   if (r == -ENODEV) {
     lost("the device is gone (ENODEV: unplugged?)");
-    *why = settings_.device + ": unplugged";
+    *why = options_.device + ": unplugged";
     return Source::Next::kRetry;
   }
   if (r == -EIO) {
@@ -499,7 +499,7 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
       say(Level::kWarning, std::to_string(kEioBeforeRestart) + " I/O errors in a row: restarting the stream");
       if (!restart_stream(&reason)) lost(reason);
     }
-    *why = settings_.device + ": I/O error";
+    *why = options_.device + ": I/O error";
     return Source::Next::kRetry;
   }
   if (r < 0) {
@@ -507,7 +507,7 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
     std::string reason;
     say(Level::kWarning, "VIDIOC_DQBUF: " + errno_text(r) + ": restarting the stream");
     if (!restart_stream(&reason)) lost(reason);
-    *why = settings_.device + ": " + errno_text(r);
+    *why = options_.device + ": " + errno_text(r);
     return Source::Next::kRetry;
   }
   eio_in_a_row_ = 0;
@@ -544,7 +544,7 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
     queue(index);
     if (!said_error_) say(Level::kWarning, "a buffer flagged V4L2_BUF_FLAG_ERROR is skipped (said once; counted)");
     said_error_ = true;
-    *why = settings_.device + ": a corrupt frame skipped";
+    *why = options_.device + ": a corrupt frame skipped";
     return Source::Next::kRetry;
   }
   if (b.bytesused < negotiated_.min_bytes || b.bytesused > buffers_[index].length) {
@@ -556,7 +556,7 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
                                fourcc_name(negotiated_.fourcc) + " frame needs " +
                                std::to_string(negotiated_.min_bytes) + ") is skipped (said once; counted)");
     said_short_ = true;
-    *why = settings_.device + ": a short frame skipped";
+    *why = options_.device + ": a short frame skipped";
     return Source::Next::kRetry;
   }
 

@@ -30,7 +30,7 @@
 
 namespace mn::daemon::v4l2 {
 
-struct CaptureSettings {
+struct CaptureOptions {
   std::string device = "/dev/video0";
   std::uint32_t fourcc = 0;  // V4L2_PIX_FMT_YUYV, _NV12, _GREY, _MJPEG; 0 = the first of those the device offers
   int width = 640, height = 480;
@@ -78,7 +78,7 @@ class Capture {
     std::function<void(std::int64_t)> sleep_us;
   };
 
-  Capture(std::unique_ptr<Device> device, CaptureSettings settings, EventSink events = {}, Clock clock = {});
+  Capture(std::unique_ptr<Device> device, CaptureOptions options, EventSink events = {}, Clock clock = {});
   ~Capture();
   Capture(const Capture&) = delete;
   Capture& operator=(const Capture&) = delete;
@@ -95,7 +95,7 @@ class Capture {
   bool streaming() const;
   const Negotiated& negotiated() const { return negotiated_; }
   const CaptureCounters& counters() const { return counters_; }
-  const CaptureSettings& settings() const { return settings_; }
+  const CaptureOptions& options() const { return options_; }
   /// The counters and the negotiated format as `"capture":{...}` (NUL-terminated, cut
   /// to size), for the daemon's stats message; allocates nothing.
   void stats_json(char* buf, std::size_t size) const;
@@ -113,7 +113,7 @@ class Capture {
   void say(Level level, const std::string& text) const;
 
   std::unique_ptr<Device> device_;
-  CaptureSettings settings_;
+  CaptureOptions options_;
   EventSink events_;
   Clock clock_;
   Negotiated negotiated_;

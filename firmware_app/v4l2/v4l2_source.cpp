@@ -21,8 +21,8 @@ LogLevel log_level_of(v4l2::Capture::Level level) {
 
 class V4l2Source final : public Source {
  public:
-  explicit V4l2Source(v4l2::CaptureSettings settings)
-      : capture_(v4l2::make_kernel_device(), std::move(settings),
+  explicit V4l2Source(v4l2::CaptureOptions options)
+      : capture_(v4l2::make_kernel_device(), std::move(options),
                  [](v4l2::Capture::Level level, const std::string& text) {
                    log(log_level_of(level), "v4l2: %s", text.c_str());
                  }) {}
@@ -34,7 +34,7 @@ class V4l2Source final : public Source {
   bool lossless() const override { return false; }  // a camera does not wait
   std::string describe() const override {
     const v4l2::Negotiated& n = capture_.negotiated();
-    return "v4l2:" + capture_.settings().device + " (" + v4l2::fourcc_name(n.fourcc) + " " + std::to_string(n.width) +
+    return "v4l2:" + capture_.options().device + " (" + v4l2::fourcc_name(n.fourcc) + " " + std::to_string(n.width) +
            "x" + std::to_string(n.height) + ", " + std::to_string(n.buffers) + " buffers)";
   }
   void stats_json(char* buf, std::size_t size) const override { capture_.stats_json(buf, size); }
@@ -46,7 +46,7 @@ class V4l2Source final : public Source {
 }  // namespace
 
 std::unique_ptr<Source> open_v4l2_source(const std::string& device, const SourceOptions& o, std::string* why) {
-  v4l2::CaptureSettings s;
+  v4l2::CaptureOptions s;
   s.device = device;
   if (!v4l2::parse_capture_format(o.format, &s.fourcc)) {
     *why = "[source] format: " + o.format + " is not one of auto, YUYV, NV12, GREY, MJPEG";

@@ -32,13 +32,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   std::string error;
 
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   if (parse_config_text(text, "fuzz.conf", &cfg, &error)) {
     (void)validate_config(cfg);
-    (void)keys_needing_restart(DaemonConfig{}, cfg);
+    (void)keys_needing_restart(DaemonOptions{}, cfg);
     const std::string formatted = format_config(cfg);
     if (lines_fit(formatted)) {
-      DaemonConfig back;
+      DaemonOptions back;
       FUZZ_CHECK(parse_config_text(formatted, "formatted", &back, &error), error.c_str());
       FUZZ_CHECK(format_config(back) == formatted, "formatting changed the config");
       FUZZ_CHECK(keys_needing_restart(cfg, back).empty(), "formatting changed a key");
@@ -47,7 +47,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(error.rfind("fuzz.conf:", 0) == 0, error.c_str());
   }
 
-  DaemonConfig overridden;
+  DaemonOptions overridden;
   if (apply_override(text, &overridden, &error)) {
     (void)validate_config(overridden);
   } else {

@@ -19,21 +19,21 @@ namespace {
 const std::string kHead = "[source]\nuri = v4l2:/dev/video0\n\n";
 
 std::string ParseError(const std::string& text) {
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   std::string error;
   EXPECT_FALSE(parse_config_text(text, "t.conf", &cfg, &error)) << text;
   return error;
 }
 
-DaemonConfig ParseOk(const std::string& text) {
-  DaemonConfig cfg;
+DaemonOptions ParseOk(const std::string& text) {
+  DaemonOptions cfg;
   std::string error;
   EXPECT_TRUE(parse_config_text(text, "t.conf", &cfg, &error)) << error << "\n" << text;
   return cfg;
 }
 
 TEST(Config, DefaultsAreTheDocumentedOnes) {
-  const DaemonConfig c;
+  const DaemonOptions c;
   EXPECT_EQ(c.source_uri, "");
   EXPECT_EQ(c.source_loop, 1);
   EXPECT_EQ(c.source_wait_clients, 0);
@@ -60,18 +60,18 @@ TEST(Config, DefaultsAreTheDocumentedOnes) {
 
 TEST(Config, TheExampleFileParsesAndHoldsTheDefaults) {
   const std::string path = std::string(MN_SOURCE_DIR) + "/firmware_app/marionetted.conf.example";
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   std::string error;
   ASSERT_TRUE(load_config_file(path, &cfg, &error)) << error;
   EXPECT_EQ(validate_config(cfg), "");
   EXPECT_EQ(cfg.source_file, path);
-  DaemonConfig defaults;
+  DaemonOptions defaults;
   defaults.source_uri = cfg.source_uri;
   EXPECT_EQ(format_config(cfg), format_config(defaults)) << "the example must list every default";
 }
 
 TEST(Config, ReadsEveryKey) {
-  const DaemonConfig c = ParseOk(
+  const DaemonOptions c = ParseOk(
       "[source]\n"
       "uri = replay:/tmp/rec@fast\n"
       "loop = 0\n"
@@ -182,7 +182,7 @@ TEST(Config, RefusesEveryOutOfRangeValueOnItsLine) {
 
 TEST(Config, TheSpecExampleMessage) {
   const std::string text = "[source]\nuri = v4l2:/dev/video0\n\n\n[server]\n\nmax_clients = 0\n";
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   std::string error;
   ASSERT_FALSE(parse_config_text(text, "marionetted.conf", &cfg, &error));
   EXPECT_EQ(error, "marionetted.conf:7: [server] max_clients: 0 is out of range 1..1024");
@@ -244,7 +244,7 @@ TEST(Config, RefusesWhatInihWouldMisread) {
 }
 
 TEST(Config, AcceptsCommentsBomCrlfAndColons) {
-  const DaemonConfig c = ParseOk(
+  const DaemonOptions c = ParseOk(
       "\xEF\xBB\xBF; a comment\r\n"
       "# another\r\n"
       "   ; an indented comment\r\n"
@@ -267,7 +267,7 @@ TEST(Config, AcceptsCommentsBomCrlfAndColons) {
 }
 
 TEST(Config, AFailedParseLeavesTheConfigAlone) {
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   cfg.particles = 321;
   std::string error;
   EXPECT_FALSE(parse_config_text("[pipeline]\nparticles = 500\nwindow_frames = 1\n", "t.conf", &cfg, &error));
@@ -279,7 +279,7 @@ TEST(Config, AFailedParseLeavesTheConfigAlone) {
 }
 
 TEST(Config, LoadsFilesAndNamesTheUnreadable) {
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   std::string error;
   EXPECT_FALSE(load_config_file("/nonexistent/marionetted.conf", &cfg, &error));
   EXPECT_EQ(error, "/nonexistent/marionetted.conf: cannot open (No such file or directory)");
@@ -299,7 +299,7 @@ TEST(Config, LoadsFilesAndNamesTheUnreadable) {
 }
 
 TEST(Config, OverridesUseTheSameParsers) {
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   std::string error;
   ASSERT_TRUE(apply_override("pipeline.particles=200", &cfg, &error)) << error;
   EXPECT_EQ(cfg.particles, 200);
@@ -313,7 +313,7 @@ TEST(Config, OverridesUseTheSameParsers) {
   ASSERT_TRUE(apply_override("log.level=warning", &cfg, &error)) << error;
   EXPECT_EQ(cfg.log_level, LogLevel::kWarning);
 
-  const DaemonConfig before = cfg;
+  const DaemonOptions before = cfg;
   EXPECT_FALSE(apply_override("pipeline.particles=1", &cfg, &error));
   EXPECT_EQ(error, "--pipeline.particles: 1 is out of range 2..100000");
   EXPECT_FALSE(apply_override("pipeline.particle=100", &cfg, &error));
@@ -419,12 +419,12 @@ TEST(Config, ParsesSourceUris) {
 }
 
 TEST(Config, ValidatesTheWholeConfig) {
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   EXPECT_EQ(validate_config(cfg), "no source: set [source] uri in the config file, or pass --source");
   cfg.source_uri = "v4l2:/dev/video0";
   EXPECT_EQ(validate_config(cfg), "");
 
-  DaemonConfig c = cfg;
+  DaemonOptions c = cfg;
   c.model_autosave = true;
   EXPECT_EQ(validate_config(c), "[model] autosave: true needs [model] save (where to write the model)");
   c.model_save = "/var/lib/marionetted/model.json";
@@ -456,9 +456,9 @@ TEST(Config, ValidatesTheWholeConfig) {
 }
 
 TEST(Config, KnowsWhichKeysNeedARestart) {
-  DaemonConfig old_cfg;
+  DaemonOptions old_cfg;
   old_cfg.source_uri = "v4l2:/dev/video0";
-  DaemonConfig live = old_cfg;
+  DaemonOptions live = old_cfg;
   live.log_level = LogLevel::kDebug;
   live.stats_interval_s = 5;
   live.max_clients = 3;
@@ -469,7 +469,7 @@ TEST(Config, KnowsWhichKeysNeedARestart) {
   live.source_file = "/etc/other.conf";  // not a key
   EXPECT_TRUE(keys_needing_restart(old_cfg, live).empty());
 
-  DaemonConfig changed = live;
+  DaemonOptions changed = live;
   changed.source_uri = "v4l2:/dev/video1";
   changed.source_loop = 2;
   changed.source_wait_clients = 1;
@@ -489,14 +489,14 @@ TEST(Config, KnowsWhichKeysNeedARestart) {
 }
 
 TEST(Config, FormatsWhatItReadsBack) {
-  DaemonConfig cfg;
+  DaemonOptions cfg;
   std::string error;
   for (const char* o :
        {"source.uri=replay:/r@fast", "source.fps=29.97", "server.listen=unix:a, tcp:[::1]:9", "server.socket_mode=0600",
         "server.stats_interval_s=0.25", "pipeline.smooth=no", "model.save=/tmp/x.json", "log.level=err"})
     ASSERT_TRUE(apply_override(o, &cfg, &error)) << error;
   const std::string text = format_config(cfg);
-  DaemonConfig back;
+  DaemonOptions back;
   ASSERT_TRUE(parse_config_text(text, "formatted", &back, &error)) << error << "\n" << text;
   EXPECT_EQ(format_config(back), text);
   EXPECT_EQ(back.source_fps, 29.97);

@@ -25,8 +25,8 @@ struct Rig {
   std::vector<std::string> events;
   std::unique_ptr<Capture> capture;
 
-  explicit Rig(CaptureSettings s = {}) { make(std::move(s)); }
-  void make(CaptureSettings s) {
+  explicit Rig(CaptureOptions s = {}) { make(std::move(s)); }
+  void make(CaptureOptions s) {
     Capture::Clock clock{[this] { return cam.now_us; }, [this](std::int64_t us) { cam.now_us += us; }};
     capture = std::make_unique<Capture>(
         make_fake_device(&cam), std::move(s), [this](Capture::Level, const std::string& t) { events.push_back(t); },
@@ -52,8 +52,8 @@ struct Rig {
   std::string last_why;
 };
 
-CaptureSettings settings(std::uint32_t fourcc = V4L2_PIX_FMT_YUYV, int w = 640, int h = 480) {
-  CaptureSettings s;
+CaptureOptions settings(std::uint32_t fourcc = V4L2_PIX_FMT_YUYV, int w = 640, int h = 480) {
+  CaptureOptions s;
   s.device = "/dev/video7";
   s.fourcc = fourcc;
   s.width = w;
@@ -90,7 +90,7 @@ TEST(V4l2Capture, NegotiatesAndHonoursWhatTheDriverAnswers) {
 }
 
 TEST(V4l2Capture, AsksForTheFrameRateAndReadsItBack) {
-  CaptureSettings s = settings();
+  CaptureOptions s = settings();
   s.fps = 15;
   Rig r(s);
   ASSERT_TRUE(r.open());
