@@ -15,6 +15,15 @@
 namespace mn::track {
 namespace {
 
+// A link's usual cost is a slow running mean: the weight of each good frame's own cost.
+constexpr double kBaselineWeight = 0.05;
+constexpr double kBaselineKeep = 1 - kBaselineWeight;
+static_assert(kBaselineKeep == 0.95, "the same double as the literal it replaces");
+// A child whose centroid is this close to its joint (px) has no joint-to-centroid axis.
+constexpr double kCentroidOnJointPx = 1e-6;
+// Room for the arena's 64-byte alignment of every carved array, with margin.
+constexpr std::size_t kCarveSlackBytes = 64 * (16 + 4 * kMaxLinks);
+
 kernels::AffineF to_f(const Affine2& a) {
   return {static_cast<float>(a.a11), static_cast<float>(a.a12), static_cast<float>(a.a21),
           static_cast<float>(a.a22), static_cast<float>(a.tx),  static_cast<float>(a.ty)};
@@ -65,6 +74,40 @@ double annealing_beta(const float* c, int n, double target, double* w) {
   return beta;
 }
 
+// Why `templates` cannot track `m` with `options`, or "" when they can.
+std::string check_inputs(const Model& m, const std::vector<LinkTemplate>& templates, const TrackerOptions& options) {
+  if (const std::string v = validate_model(m); !v.empty()) return "invalid model: " + v;
+  if (templates.size() != m.links.size()) return "need one template per link";
+  if (options.particles < 2) return "need at least 2 particles";
+  if (m.width < 2 || m.height < 2) return "frames must be at least 2x2 pixels";
+  for (std::size_t i = 0; i < templates.size(); ++i) {
+    const LinkTemplate& tm = templates[i];
+    const std::size_t k = tm.x.size();
+    if (tm.y.size() != k || tm.value.size() != k || tm.weight.size() != k)
+      return "link " + std::to_string(m.links[i].id) + "'s template arrays differ in length";
+    double z = 0;
+    for (float w : tm.weight) z += w;
+    // A link with nothing to match would wander, and hold recovery back for ever.
+    if (k == 0 || !(z > 0)) return "link " + std::to_string(m.links[i].id) + " has an empty template";
+  }
+  return {};
+}
+
+// Tips: how far each child's support reaches from its joint along its axis.
+void set_tips(KinematicChain* chain, const std::vector<LinkTemplate>& templates) {
+  for (int c = 0; c < chain->n; ++c) {
+    ChainLink& l = chain->links[c];
+    if (l.parent < 0) continue;
+    const LinkTemplate& tm = templates[static_cast<std::size_t>(l.model_index)];
+    if (norm(l.centroid - l.joint) < kCentroidOnJointPx)
+      set_axis_from_support(&l, tm.x.data(), tm.y.data(), tm.x.size());
+    double reach = 0;
+    for (std::size_t k = 0; k < tm.x.size(); ++k)
+      reach = std::max(reach, (tm.x[k] - l.joint.x) * l.axis.x + (tm.y[k] - l.joint.y) * l.axis.y);
+    if (reach > 0) l.tip = l.joint + reach * l.axis;
+  }
+}
+
 }  // namespace
 
 std::string make_templates(const Model& m, const std::vector<const std::uint8_t*>& rgba,
@@ -103,20 +146,7 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
     if (why) *why = std::move(reason);
     return std::unique_ptr<Tracker>();
   };
-  if (const std::string v = validate_model(m); !v.empty()) return fail("invalid model: " + v);
-  if (templates.size() != m.links.size()) return fail("need one template per link");
-  if (options.particles < 2) return fail("need at least 2 particles");
-  if (m.width < 2 || m.height < 2) return fail("frames must be at least 2x2 pixels");
-  for (std::size_t i = 0; i < templates.size(); ++i) {
-    const LinkTemplate& tm = templates[i];
-    const std::size_t k = tm.x.size();
-    if (tm.y.size() != k || tm.value.size() != k || tm.weight.size() != k)
-      return fail("link " + std::to_string(m.links[i].id) + "'s template arrays differ in length");
-    double z = 0;
-    for (float w : tm.weight) z += w;
-    // A link with nothing to match would wander, and hold recovery back for ever.
-    if (k == 0 || !(z > 0)) return fail("link " + std::to_string(m.links[i].id) + " has an empty template");
-  }
+  if (std::string e = check_inputs(m, templates, options); !e.empty()) return fail(e);
   std::unique_ptr<Tracker> t(new Tracker());
   t->model_ = m;
   t->cfg_ = options;
@@ -124,66 +154,56 @@ std::unique_ptr<Tracker> Tracker::create(const Model& m, const std::vector<LinkT
   t->width_ = m.width;
   t->height_ = m.height;
   t->n_ = options.particles;
+  set_tips(&t->chain_, templates);
+  if (std::string e = t->carve_arena(templates); !e.empty()) return fail(e);
+  t->rng_ = options.seed;
+  t->reset();
+  return t;
+}
 
-  // Tips: how far each leaf's support reaches from its joint along its axis.
-  for (int c = 0; c < t->chain_.n; ++c) {
-    ChainLink& l = t->chain_.links[c];
-    if (l.parent < 0) continue;
-    const LinkTemplate& tm = templates[static_cast<std::size_t>(l.model_index)];
-    if (norm(l.centroid - l.joint) < 1e-6) set_axis_from_support(&l, tm.x.data(), tm.y.data(), tm.x.size());
-    double reach = 0;
-    for (std::size_t k = 0; k < tm.x.size(); ++k)
-      reach = std::max(reach, (tm.x[k] - l.joint.x) * l.axis.x + (tm.y[k] - l.joint.y) * l.axis.y);
-    if (reach > 0) l.tip = l.joint + reach * l.axis;
-  }
-
-  // One arena for everything the frame loop touches.
-  const std::size_t px = static_cast<std::size_t>(t->width_) * t->height_;
+std::string Tracker::carve_arena(const std::vector<LinkTemplate>& templates) {
+  const std::size_t px = static_cast<std::size_t>(width_) * height_;
   std::size_t tmpl_floats = 0;
   for (const LinkTemplate& tm : templates) tmpl_floats += 4 * tm.x.size();
-  const std::size_t n = static_cast<std::size_t>(t->n_);
+  const std::size_t n = static_cast<std::size_t>(n_);
   const std::size_t bytes = 3 * px * sizeof(float) + 2 * n * sizeof(ChainState) + 2 * n * kMaxLinks * sizeof(Affine2) +
                             n * sizeof(kernels::AffineF) + n * sizeof(float) + 3 * n * sizeof(double) +
-                            tmpl_floats * sizeof(float) + 64 * (16 + 4 * kMaxLinks);
-  t->arena_ = std::make_unique<Arena>(bytes);
-  if (!t->arena_->valid()) return fail("cannot allocate the tracker's " + std::to_string(bytes) + " bytes");
-  Arena* a = t->arena_.get();
-  t->frame_ = carve<float>(a, px);
-  t->gx_ = carve<float>(a, px);
-  t->gy_ = carve<float>(a, px);
-  t->particles_ = carve<ChainState>(a, n);
-  t->scratch_ = carve<ChainState>(a, n);
-  t->world_ = carve<Affine2>(a, n * kMaxLinks);
-  t->world_scratch_ = carve<Affine2>(a, n * kMaxLinks);
-  t->poses_ = carve<kernels::AffineF>(a, n);
-  t->costs_ = carve<float>(a, n);
-  t->weights_ = carve<double>(a, n);
-  t->particle_cost_ = carve<double>(a, n);
-  t->cost_scratch_ = carve<double>(a, n);
-  for (int c = 0; c < t->chain_.n; ++c) {
-    const LinkTemplate& tm = templates[static_cast<std::size_t>(t->chain_.links[c].model_index)];
+                            tmpl_floats * sizeof(float) + kCarveSlackBytes;
+  arena_ = std::make_unique<Arena>(bytes);
+  if (!arena_->valid()) return "cannot allocate the tracker's " + std::to_string(bytes) + " bytes";
+  Arena* a = arena_.get();
+  frame_ = carve<float>(a, px);
+  gx_ = carve<float>(a, px);
+  gy_ = carve<float>(a, px);
+  particles_ = carve<ChainState>(a, n);
+  scratch_ = carve<ChainState>(a, n);
+  world_ = carve<Affine2>(a, n * kMaxLinks);
+  world_scratch_ = carve<Affine2>(a, n * kMaxLinks);
+  poses_ = carve<kernels::AffineF>(a, n);
+  costs_ = carve<float>(a, n);
+  weights_ = carve<double>(a, n);
+  particle_cost_ = carve<double>(a, n);
+  cost_scratch_ = carve<double>(a, n);
+  for (int c = 0; c < chain_.n; ++c) {
+    const LinkTemplate& tm = templates[static_cast<std::size_t>(chain_.links[c].model_index)];
     const std::size_t k = tm.x.size();
     float* buf = carve<float>(a, 4 * k);
-    if (!buf) return fail("the tracker's arena is too small (a bug)");
+    if (!buf) return "the tracker's arena is too small (a bug)";
     std::copy(tm.x.begin(), tm.x.end(), buf);
     std::copy(tm.y.begin(), tm.y.end(), buf + k);
     std::copy(tm.value.begin(), tm.value.end(), buf + 2 * k);
     std::copy(tm.weight.begin(), tm.weight.end(), buf + 3 * k);
-    t->tmpl_[c] = {buf, buf + k, buf + 2 * k, buf + 3 * k, k};
+    tmpl_[c] = {buf, buf + k, buf + 2 * k, buf + 3 * k, k};
   }
-  if (!t->cost_scratch_ || !t->frame_) return fail("the tracker's arena is too small (a bug)");
-  t->rng_ = options.seed;
-  t->reset();
-  return t;
+  if (!cost_scratch_ || !frame_) return "the tracker's arena is too small (a bug)";
+  return {};
 }
 
 void Tracker::reset(const ChainState& start) {
   estimate_ = previous_ = last_good_ = start;
   for (double& c : cost_baseline_) c = -1;
   for (int k = 0; k < n_; ++k) particles_[k] = start;
-  lost_ = false;
-  low_frames_ = good_frames_ = near_frames_ = 0;
-  shares_back_ = false;
+  lost_.reset();
 }
 
 void Tracker::load_frame(const std::uint8_t* gray, std::ptrdiff_t stride) {
@@ -338,30 +358,45 @@ double Tracker::confidence(const Affine2* world, double* worst_link) const {
 
 const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int frame, std::int64_t t_us) {
   load_frame(gray, stride);
-  double spread = 1.0;
   // While LOST, a frame that found every link again is confirmed in the next one by a
   // search of the usual width around what it found: searching widely again would
   // scatter the particles off the user just found (the search's wide noise on a root
   // alone moves a whole arm), and recovery would wait for two lucky frames in a row.
   // Likewise a frame that found every link's inlier share again, if not yet its usual
   // cost, is refined at the usual width for up to max_near_frames frames.
-  const bool near = good_frames_ > 0 || (shares_back_ && near_frames_ < cfg_.max_near_frames);
-  const bool searching = lost_ && !near;
+  const bool searching = lost_.lost() && !lost_.near(cfg_.max_near_frames);
+  sample(predict(searching), searching);
+  refine_best();
+  Affine2 world[kMaxLinks];
+  measure_estimate(world);
+  double worst_link = 0;
+  const double conf = confidence(world, &worst_link);
+  update_state(conf, worst_link, searching);
+  make_pose(world, conf, frame, t_us);
+  return pose_;
+}
+
+double Tracker::predict(bool searching) {
   if (searching) {
     // Search widely: half the particles restart at the last good pose every frame, the
     // other half go on from where the last frame's search (or failed confirmation) left
     // them, so that the search covers both "where the user was" and what has drifted from it.
     for (int k = 0; k < n_; k += 2) particles_[k] = last_good_;
-    spread = cfg_.recovery_spread;
-  } else if (lost_) {
-    for (int k = 0; k < n_; ++k) particles_[k] = estimate_;  // from what the last frame found
-  } else {
-    // Constant velocity: every particle moves by the estimate's last (damped) motion.
-    for (int k = 0; k < n_; ++k)
-      for (int i = 0; i < chain_.n; ++i)
-        for (int d = 0; d < 4; ++d)
-          particles_[k].q[i][d] += cfg_.velocity_damping * (estimate_.q[i][d] - previous_.q[i][d]);
+    return cfg_.recovery_spread;
   }
+  if (lost_.lost()) {
+    for (int k = 0; k < n_; ++k) particles_[k] = estimate_;  // from what the last frame found
+    return 1.0;
+  }
+  // Constant velocity: every particle moves by the estimate's last (damped) motion.
+  for (int k = 0; k < n_; ++k)
+    for (int i = 0; i < chain_.n; ++i)
+      for (int d = 0; d < 4; ++d)
+        particles_[k].q[i][d] += cfg_.velocity_damping * (estimate_.q[i][d] - previous_.q[i][d]);
+  return 1.0;
+}
+
+void Tracker::sample(double spread, bool searching) {
   // While searching, a second, narrower annealing layer (Deutscher et al.) settles what
   // the wide one found before the refinement, which only converges from near by.
   for (double layer_spread : {spread, searching ? 1.0 : 0.0}) {
@@ -369,7 +404,9 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
     for (int k = 0; k < n_; ++k) particle_cost_[k] = 0;
     for (int i = 0; i < chain_.n; ++i) stage(i, layer_spread);
   }
+}
 
+void Tracker::refine_best() {
   int best = 0;
   for (int k = 1; k < n_; ++k)
     if (particle_cost_[k] < particle_cost_[best]) best = k;
@@ -378,8 +415,9 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
   particles_[best] = refined;
   previous_ = estimate_;
   estimate_ = refined;
+}
 
-  Affine2 world[kMaxLinks];
+void Tracker::measure_estimate(Affine2* world) {
   chain_transforms(chain_, estimate_, world);
   const kernels::PlaneF plane{frame_, width_, height_, width_};
   for (int i = 0; i < chain_.n; ++i) {
@@ -388,51 +426,46 @@ const Pose& Tracker::track(const std::uint8_t* gray, std::ptrdiff_t stride, int 
     kernels::template_costs(tmpl_[i], plane, &f, 1, cfg_.outside_residual, &c);
     est_cost_[i] = c;
   }
-  double worst_link = 0;
-  const double conf = confidence(world, &worst_link);
-  if (lost_) {
+}
+
+bool Tracker::costs_back() const {
+  bool back = true;
+  for (int i = 0; i < chain_.n; ++i)
+    back = back && (cost_baseline_[i] < 0 ||  // lost before any good frame: nothing to compare with
+                    est_cost_[i] <= cfg_.recover_cost_ratio * cost_baseline_[i] + cfg_.recover_cost_floor);
+  return back;
+}
+
+void Tracker::update_state(double confidence, double worst_link, bool searching) {
+  if (lost_.lost()) {
     // Back only when every link is found again, not just the big ones: a background
     // that matches must not vouch for an arm that does not.
     // And each link's Eq. 24 cost must be back near what it was while tracking went
     // well: a plain sleeve laid over any region of its colour matches most of its
     // pixels within the inlier band, but not at its usual cost.
-    bool costs_back = true;
-    for (int i = 0; i < chain_.n; ++i)
-      costs_back =
-          costs_back && (cost_baseline_[i] < 0 ||  // lost before any good frame: nothing to compare with
-                         est_cost_[i] <= cfg_.recover_cost_ratio * cost_baseline_[i] + cfg_.recover_cost_floor);
-    shares_back_ = worst_link >= cfg_.recover_confidence;
-    good_frames_ = shares_back_ && costs_back ? good_frames_ + 1 : 0;
-    near_frames_ = searching ? 0 : near_frames_ + 1;
-    if (good_frames_ >= 2) {
-      lost_ = false;
-      low_frames_ = 0;
+    if (lost_.lost_frame(worst_link >= cfg_.recover_confidence, costs_back(), searching))
       previous_ = estimate_;  // no velocity across the gap
-    }
-  } else {
-    low_frames_ = conf < cfg_.lost_confidence ? low_frames_ + 1 : 0;
-    if (conf >= cfg_.lost_confidence) {
-      last_good_ = estimate_;
-      // Each link's usual cost, a slow running mean (the first good frame starts it).
-      for (int i = 0; i < chain_.n; ++i)
-        cost_baseline_[i] = cost_baseline_[i] < 0 ? est_cost_[i] : 0.95 * cost_baseline_[i] + 0.05 * est_cost_[i];
-    }
-    if (low_frames_ >= cfg_.lost_after) {
-      lost_ = true;
-      good_frames_ = near_frames_ = 0;
-      shares_back_ = false;
-      estimate_ = previous_ = last_good_;
-    }
+    return;
   }
+  if (confidence >= cfg_.lost_confidence) {
+    last_good_ = estimate_;
+    // Each link's usual cost, a slow running mean (the first good frame starts it).
+    for (int i = 0; i < chain_.n; ++i)
+      cost_baseline_[i] =
+          cost_baseline_[i] < 0 ? est_cost_[i] : kBaselineKeep * cost_baseline_[i] + kBaselineWeight * est_cost_[i];
+  }
+  if (lost_.tracked_frame(confidence < cfg_.lost_confidence, cfg_.lost_after)) estimate_ = previous_ = last_good_;
+}
+
+void Tracker::make_pose(Affine2* world, double confidence, int frame, std::int64_t t_us) {
   // While LOST the pose says where the user was last seen, not where the search is: a
   // gesture client that ignores the state still gets no wild jumps.
-  if (lost_) chain_transforms(chain_, last_good_, world);
+  if (lost_.lost()) chain_transforms(chain_, last_good_, world);
   chain_pose(chain_, model_, world, &pose_);
   pose_.frame = frame;
   pose_.t_us = t_us;
-  pose_.confidence = conf;
-  pose_.state = lost_ ? TrackState::kLost : TrackState::kTracking;
-  return pose_;
+  pose_.confidence = confidence;
+  pose_.state = lost_.lost() ? TrackState::kLost : TrackState::kTracking;
 }
 
 }  // namespace mn::track

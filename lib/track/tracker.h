@@ -37,6 +37,7 @@
 #include "kernels/warp_kernels.h"
 #include "model/model.h"
 #include "track/chain.h"
+#include "track/lost_state.h"
 #include "track/pose.h"
 
 namespace mn::track {
@@ -105,9 +106,26 @@ class Tracker {
 
  private:
   Tracker() = default;
+  /// The arena and every buffer of the frame loop, the templates copied in; "" or why not.
+  std::string carve_arena(const std::vector<LinkTemplate>& templates);
   void load_frame(const std::uint8_t* gray, std::ptrdiff_t stride);
+  /// Moves the particles for this frame (tracker.h, step 1, or the LOST search's
+  /// re-seeding) and returns the noise multiple to sample with.
+  double predict(bool searching);
+  /// The annealing layers of partitioned sampling (step 2) at `spread`.
+  void sample(double spread, bool searching);
   void stage(int link, double spread);
+  /// The best particle, refined (step 3), becomes the estimate.
+  void refine_best();
   void refine(ChainState* p);
+  /// The estimate's world transforms into `world` and each link's cost into est_cost_.
+  void measure_estimate(Affine2* world);
+  /// Whether every link's cost is back near its usual one (a LOST frame's second test).
+  bool costs_back() const;
+  /// Step 4: the frame's confidence moves the LOST state on.
+  void update_state(double confidence, double worst_link, bool searching);
+  /// The pose message for the frame: the estimate's pose, or the last good one while LOST.
+  void make_pose(Affine2* world, double confidence, int frame, std::int64_t t_us);
   /// The mean over links of their matching share; *worst_link gets the lowest share.
   double confidence(const Affine2* world, double* worst_link) const;
 
@@ -128,10 +146,7 @@ class Tracker {
   ChainState estimate_, previous_, last_good_;
   double est_cost_[kMaxLinks] = {};
   double cost_baseline_[kMaxLinks] = {};  // per link, its usual cost while tracking goes well
-  bool lost_ = false;
-  int low_frames_ = 0, good_frames_ = 0;
-  bool shares_back_ = false;  // while LOST: the last frame found every link's inlier share again
-  int near_frames_ = 0;       // while LOST: frames in a row searched at the usual width
+  LostState lost_;
   std::uint64_t rng_ = 1;
   Pose pose_;
 };
