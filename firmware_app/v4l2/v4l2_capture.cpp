@@ -16,9 +16,21 @@ namespace mn::daemon::v4l2 {
 
 namespace {
 
-constexpr int kMaxBuffers = 32;       // more than any driver hands out for 4 asked
-constexpr int kEintrRetries = 3;      // DQBUF interrupted this often in a row: next call
-constexpr int kEioBeforeRestart = 8;  // DQBUF failing with EIO this often in a row: restart the stream
+constexpr int kMaxBuffers = 32;                  // more than any driver hands out for 4 asked
+constexpr int kEintrRetries = 3;                 // DQBUF interrupted this often in a row: next call
+constexpr int kEioBeforeRestart = 8;             // DQBUF failing with EIO this often in a row: restart the stream
+constexpr std::uint32_t kMaxFormats = 64;        // ENUM_FMT indices asked, more than any driver lists
+constexpr int kMinSide = 16, kMaxSide = 8192;    // pixels: a frame size outside is the driver's mistake
+constexpr std::uint32_t kFpsScale = 1000;        // S_PARM asks for fps as (fps * this) / this
+constexpr std::int64_t kNotReadyPauseUs = 1000;  // poll said ready but DQBUF had nothing: pause this long
+// After a restart our sequence resumes this far past the last one, so the tracker sees
+// the frames a restart may have lost as a gap.
+constexpr std::int64_t kSequenceStepAfterRestart = 2;
+// A step of the driver's 32-bit sequence this large (or 0) is the sequence going back.
+constexpr std::uint32_t kSequenceBackwards = 0x80000000u;
+// A CLOCK_MONOTONIC buffer timestamp this far ahead of or behind the dequeue time is
+// not the capture time (a driver's clock gone wrong).
+constexpr std::int64_t kTimestampAheadUs = 1000000, kTimestampBehindUs = 10000000;
 constexpr std::uint32_t kWantedFormats[] = {V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_NV12, V4L2_PIX_FMT_GREY,
                                             V4L2_PIX_FMT_MJPEG};
 
@@ -41,6 +53,8 @@ std::string json_escaped(const std::string& text) {
   }
   return out;
 }
+
+std::int64_t us_of_ms(int ms) { return static_cast<std::int64_t>(ms) * 1000; }
 
 void system_sleep_us(std::int64_t us) {
   if (us <= 0) return;
@@ -174,9 +188,25 @@ bool Capture::start(std::string* why) {
 }
 
 bool Capture::negotiate(std::string* why) {
+  std::uint32_t chosen = 0;
+  v4l2_format fmt{};
+  if (!choose_format(&chosen, why) || !set_format(chosen, &fmt, why) || !check_format(chosen, fmt.fmt.pix, why))
+    return false;
+  const v4l2_pix_format& p = fmt.fmt.pix;
+  negotiated_.fourcc = chosen;
+  negotiated_.width = static_cast<int>(p.width);
+  negotiated_.height = static_cast<int>(p.height);
+  negotiated_.bytesperline = p.bytesperline;
+  negotiated_.sizeimage = p.sizeimage;
+  negotiated_.min_bytes = min_frame_bytes(chosen, p.bytesperline, negotiated_.height);
+  negotiate_fps();
+  return true;
+}
+
+bool Capture::choose_format(std::uint32_t* chosen, std::string* why) {
   const std::string& dev = options_.device;
   std::vector<std::uint32_t> offered;
-  for (std::uint32_t i = 0; i < 64; ++i) {
+  for (std::uint32_t i = 0; i < kMaxFormats; ++i) {
     v4l2_fmtdesc d{};
     d.index = i;
     d.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -185,46 +215,50 @@ bool Capture::negotiate(std::string* why) {
   }
   std::string offered_text;
   for (std::uint32_t f : offered) offered_text += (offered_text.empty() ? "" : ", ") + fourcc_name(f);
-  std::uint32_t chosen = 0;
+  auto is_offered = [&](std::uint32_t f) { return std::find(offered.begin(), offered.end(), f) != offered.end(); };
   if (options_.fourcc != 0) {
-    if (std::find(offered.begin(), offered.end(), options_.fourcc) == offered.end()) {
+    if (!is_offered(options_.fourcc)) {
       *why = dev + ": does not offer " + fourcc_name(options_.fourcc) + " (it offers " +
              (offered_text.empty() ? "nothing" : offered_text) + ")";
       return false;
     }
-    chosen = options_.fourcc;
-  } else {
-    for (std::uint32_t f : kWantedFormats)
-      if (std::find(offered.begin(), offered.end(), f) != offered.end()) {
-        chosen = f;
-        break;
-      }
-    if (chosen == 0) {
-      *why = dev + ": offers none of YUYV, NV12, GREY, MJPEG (it offers " +
-             (offered_text.empty() ? "nothing" : offered_text) + ")";
-      return false;
-    }
+    *chosen = options_.fourcc;
+    return true;
   }
+  for (std::uint32_t f : kWantedFormats)
+    if (is_offered(f)) {
+      *chosen = f;
+      return true;
+    }
+  *why = dev + ": offers none of YUYV, NV12, GREY, MJPEG (it offers " +
+         (offered_text.empty() ? "nothing" : offered_text) + ")";
+  return false;
+}
 
-  v4l2_format fmt{};
-  fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  fmt.fmt.pix.width = static_cast<std::uint32_t>(options_.width);
-  fmt.fmt.pix.height = static_cast<std::uint32_t>(options_.height);
-  fmt.fmt.pix.pixelformat = chosen;
-  fmt.fmt.pix.field = V4L2_FIELD_NONE;
-  int r = device_->ioctl(VIDIOC_S_FMT, &fmt);
-  if (r < 0) {
+bool Capture::set_format(std::uint32_t chosen, v4l2_format* fmt, std::string* why) {
+  const std::string& dev = options_.device;
+  *fmt = {};
+  fmt->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  fmt->fmt.pix.width = static_cast<std::uint32_t>(options_.width);
+  fmt->fmt.pix.height = static_cast<std::uint32_t>(options_.height);
+  fmt->fmt.pix.pixelformat = chosen;
+  fmt->fmt.pix.field = V4L2_FIELD_NONE;
+  if (const int r = device_->ioctl(VIDIOC_S_FMT, fmt); r < 0) {
     *why = dev + ": VIDIOC_S_FMT " + fourcc_name(chosen) + ": " + errno_text(r);
     return false;
   }
   // What the driver answered is what it will deliver: honour it, check it makes sense.
-  const v4l2_pix_format& p = fmt.fmt.pix;
-  if (p.pixelformat != chosen) {
-    *why = dev + ": asked for " + fourcc_name(chosen) + ", the driver gave " + fourcc_name(p.pixelformat);
+  if (fmt->fmt.pix.pixelformat != chosen) {
+    *why = dev + ": asked for " + fourcc_name(chosen) + ", the driver gave " + fourcc_name(fmt->fmt.pix.pixelformat);
     return false;
   }
+  return true;
+}
+
+bool Capture::check_format(std::uint32_t chosen, const v4l2_pix_format& p, std::string* why) {
+  const std::string& dev = options_.device;
   const int w = static_cast<int>(p.width), h = static_cast<int>(p.height);
-  if (w < 16 || h < 16 || w > 8192 || h > 8192) {
+  if (w < kMinSide || h < kMinSide || w > kMaxSide || h > kMaxSide) {
     *why = dev + ": the driver gave a " + std::to_string(p.width) + "x" + std::to_string(p.height) + " frame";
     return false;
   }
@@ -252,27 +286,23 @@ bool Capture::negotiate(std::string* why) {
            std::to_string(negotiated_.height) + " the tracker was made for";
     return false;
   }
-  negotiated_.fourcc = chosen;
-  negotiated_.width = w;
-  negotiated_.height = h;
-  negotiated_.bytesperline = p.bytesperline;
-  negotiated_.sizeimage = p.sizeimage;
-  negotiated_.min_bytes = need;
+  return true;
+}
 
+void Capture::negotiate_fps() {
   // The frame rate: asked for with S_PARM when the driver takes it, read back either way.
   v4l2_streamparm parm{};
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   negotiated_.fps = 0;
   if (device_->ioctl(VIDIOC_G_PARM, &parm) == 0 && (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME)) {
-    parm.parm.capture.timeperframe.numerator = 1000;
-    parm.parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(std::lround(options_.fps * 1000));
-    if ((r = device_->ioctl(VIDIOC_S_PARM, &parm)) < 0)
+    parm.parm.capture.timeperframe.numerator = kFpsScale;
+    parm.parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(std::lround(options_.fps * kFpsScale));
+    if (const int r = device_->ioctl(VIDIOC_S_PARM, &parm); r < 0)
       say(Level::kWarning, "VIDIOC_S_PARM " + std::to_string(options_.fps) + " fps: " + errno_text(r));
   }
   const v4l2_fract& tpf = parm.parm.capture.timeperframe;
   if (tpf.numerator != 0 && tpf.denominator != 0)
     negotiated_.fps = static_cast<double>(tpf.denominator) / static_cast<double>(tpf.numerator);
-  return true;
 }
 
 bool Capture::map_buffers(std::string* why) {
@@ -395,96 +425,129 @@ bool Capture::restart_stream(std::string* why) {
 Source::Next Capture::next(CapturedFrame* out, std::string* why) {
   why->clear();
   // The caller is done with the last frame: its buffer goes back to the driver.
-  if (open_ && held_ >= 0) {
-    const int h = held_;
-    held_ = -1;
-    if (const int r = queue(h); r < 0) {
-      std::string reason;
-      if (r == -EIO) {
-        // The driver's queue failed (vb2_queue_error): QBUF and DQBUF fail until the
-        // stream is stopped, so restart it; only when that fails, reopen.
-        ++counters_.io_errors;
-        say(Level::kWarning, "VIDIOC_QBUF: input/output error (the driver's queue failed): restarting the stream");
-        if (restart_stream(&reason)) {
-          *why = options_.device + ": I/O error";
-          return Source::Next::kRetry;
-        }
-      }
-      lost(r == -ENODEV      ? "the device is gone (ENODEV: unplugged?)"
-           : !reason.empty() ? reason
-                             : "VIDIOC_QBUF: " + errno_text(r));
-      *why = options_.device + ": lost";
-      return Source::Next::kRetry;
+  if (open_ && held_ >= 0 && !give_back(why)) return Source::Next::kRetry;
+  if (!open_ && !reopen(why)) return Source::Next::kRetry;
+  if (stalled(why)) return Source::Next::kRetry;
+  v4l2_buffer b{};
+  if (!dequeue(&b, why)) return Source::Next::kRetry;
+  const int index = static_cast<int>(b.index);
+  buffers_[index].queued = false;
+  last_frame_us_ = now();
+  stalled_once_ = false;
+  const std::int64_t sequence = sequence_of(b.sequence);
+  if (skipped(b, sequence, why)) return Source::Next::kRetry;
+  const std::int64_t ts = timestamp_of(b);
+  last_sequence_ = sequence;
+  deliver(b, sequence, ts, out);
+  return Source::Next::kFrame;
+}
+
+bool Capture::give_back(std::string* why) {
+  const int h = held_;
+  held_ = -1;
+  const int r = queue(h);
+  if (r >= 0) return true;
+  std::string reason;
+  if (r == -EIO) {
+    // The driver's queue failed (vb2_queue_error): QBUF and DQBUF fail until the
+    // stream is stopped, so restart it; only when that fails, reopen.
+    ++counters_.io_errors;
+    say(Level::kWarning, "VIDIOC_QBUF: input/output error (the driver's queue failed): restarting the stream");
+    if (restart_stream(&reason)) {
+      *why = options_.device + ": I/O error";
+      return false;
     }
   }
+  lost(r == -ENODEV      ? "the device is gone (ENODEV: unplugged?)"
+       : !reason.empty() ? reason
+                         : "VIDIOC_QBUF: " + errno_text(r));
+  *why = options_.device + ": lost";
+  return false;
+}
 
-  if (!open_) {
-    // Away (unplugged, or reopening after a stall): try again when the back-off says.
-    const std::int64_t wait_us = next_reopen_us_ - now();
-    if (wait_us > 0) {
-      clock_.sleep_us(std::min<std::int64_t>(wait_us, static_cast<std::int64_t>(options_.poll_timeout_ms) * 1000));
-      if (next_reopen_us_ - now() > 0) return Source::Next::kRetry;
-    }
-    std::string reason;
-    if (!start(&reason)) {
-      *why = reason;
-      if (reason != last_reopen_failure_) say(Level::kInfo, "not back yet: " + reason);
-      last_reopen_failure_ = reason;
-      next_reopen_us_ = now() + static_cast<std::int64_t>(reopen_delay_ms_) * 1000;
-      reopen_delay_ms_ = std::min(std::max(1, reopen_delay_ms_ * 2), options_.reopen_max_ms);
-      return Source::Next::kRetry;
-    }
-    last_reopen_failure_.clear();
-    char line[160];
-    std::snprintf(line, sizeof line, "back after %.1f s, streaming %s %dx%d again",
-                  static_cast<double>(now() - lost_since_us_) / 1e6, fourcc_name(negotiated_.fourcc).c_str(),
-                  negotiated_.width, negotiated_.height);
-    say(Level::kNotice, line);
+bool Capture::reopen(std::string* why) {
+  // Away (unplugged, or reopening after a stall): try again when the back-off says.
+  const std::int64_t wait_us = next_reopen_us_ - now();
+  if (wait_us > 0) {
+    clock_.sleep_us(std::min<std::int64_t>(wait_us, us_of_ms(options_.poll_timeout_ms)));
+    if (next_reopen_us_ - now() > 0) return false;
   }
+  std::string reason;
+  if (!start(&reason)) {
+    *why = reason;
+    if (reason != last_reopen_failure_) say(Level::kInfo, "not back yet: " + reason);
+    last_reopen_failure_ = reason;
+    next_reopen_us_ = now() + us_of_ms(reopen_delay_ms_);
+    reopen_delay_ms_ = std::min(std::max(1, reopen_delay_ms_ * 2), options_.reopen_max_ms);
+    return false;
+  }
+  last_reopen_failure_.clear();
+  char line[160];
+  std::snprintf(line, sizeof line, "back after %.1f s, streaming %s %dx%d again",
+                static_cast<double>(now() - lost_since_us_) / 1e6, fourcc_name(negotiated_.fourcc).c_str(),
+                negotiated_.width, negotiated_.height);
+  say(Level::kNotice, line);
+  return true;
+}
 
+bool Capture::stalled(std::string* why) {
   // Silence, whatever the driver says meanwhile (timeouts, EAGAIN): restart, then reopen.
-  if (now() - last_frame_us_ >= static_cast<std::int64_t>(options_.stall_ms) * 1000) {
-    ++counters_.stalls;
-    const std::string silent = "no frame for " + std::to_string(options_.stall_ms) + " ms";
-    if (stalled_once_) {
-      lost(silent + " after a stream restart");
-    } else {
-      say(Level::kWarning, silent + ": restarting the stream");
-      std::string reason;
-      if (!restart_stream(&reason)) lost(reason);
-      stalled_once_ = true;
-      last_frame_us_ = now();
-    }
-    *why = options_.device + ": " + silent;
-    return Source::Next::kRetry;
+  if (now() - last_frame_us_ < us_of_ms(options_.stall_ms)) return false;
+  ++counters_.stalls;
+  const std::string silent = "no frame for " + std::to_string(options_.stall_ms) + " ms";
+  if (stalled_once_) {
+    lost(silent + " after a stream restart");
+  } else {
+    say(Level::kWarning, silent + ": restarting the stream");
+    std::string reason;
+    if (!restart_stream(&reason)) lost(reason);
+    stalled_once_ = true;
+    last_frame_us_ = now();
   }
+  *why = options_.device + ": " + silent;
+  return true;
+}
 
+bool Capture::dequeue(v4l2_buffer* b, std::string* why) {
   int r = device_->poll(options_.poll_timeout_ms);
   if (r < 0) {
     ++counters_.interrupted;  // EINTR: a signal; the frame loop answers it and calls again
-    return Source::Next::kRetry;
+    return false;
   }
-  if (r == 0) return Source::Next::kRetry;
-
-  v4l2_buffer b{};
+  if (r == 0) return false;
   for (int attempt = 0;; ++attempt) {
-    b = {};
-    b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    b.memory = V4L2_MEMORY_MMAP;
-    r = device_->ioctl(VIDIOC_DQBUF, &b);
+    *b = {};
+    b->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    b->memory = V4L2_MEMORY_MMAP;
+    r = device_->ioctl(VIDIOC_DQBUF, b);
     if (r != -EINTR || attempt + 1 >= kEintrRetries) break;
     ++counters_.interrupted;
   }
+  if (r < 0) {
+    dequeue_failed(r, *b, why);
+    return false;
+  }
+  eio_in_a_row_ = 0;
+  if (b->index >= static_cast<std::uint32_t>(buffer_count_)) {
+    say(Level::kWarning,
+        "VIDIOC_DQBUF gave buffer " + std::to_string(b->index) + " of " + std::to_string(buffer_count_));
+    return false;
+  }
+  return true;
+}
+
+void Capture::dequeue_failed(int r, const v4l2_buffer& b, std::string* why) {
   if (r == -EINTR || r == -EAGAIN) {
     ++counters_.interrupted;  // poll said ready but nothing was: call again, without spinning
-    clock_.sleep_us(1000);
-    return Source::Next::kRetry;
+    clock_.sleep_us(kNotReadyPauseUs);
+    return;
   }
   if (r == -ENODEV) {
     lost("the device is gone (ENODEV: unplugged?)");
     *why = options_.device + ": unplugged";
-    return Source::Next::kRetry;
+    return;
   }
+  std::string reason;
   if (r == -EIO) {
     // The driver may or may not have dequeued the buffer; give it back when we can say which.
     ++counters_.io_errors;
@@ -495,49 +558,40 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
     said_eio_ = true;
     if (eio_in_a_row_ >= kEioBeforeRestart) {
       eio_in_a_row_ = 0;
-      std::string reason;
       say(Level::kWarning, std::to_string(kEioBeforeRestart) + " I/O errors in a row: restarting the stream");
       if (!restart_stream(&reason)) lost(reason);
     }
     *why = options_.device + ": I/O error";
-    return Source::Next::kRetry;
+    return;
   }
-  if (r < 0) {
-    // EINVAL / EPIPE: the stream is not running any more; start it again.
-    std::string reason;
-    say(Level::kWarning, "VIDIOC_DQBUF: " + errno_text(r) + ": restarting the stream");
-    if (!restart_stream(&reason)) lost(reason);
-    *why = options_.device + ": " + errno_text(r);
-    return Source::Next::kRetry;
-  }
-  eio_in_a_row_ = 0;
-  if (b.index >= static_cast<std::uint32_t>(buffer_count_)) {
-    say(Level::kWarning,
-        "VIDIOC_DQBUF gave buffer " + std::to_string(b.index) + " of " + std::to_string(buffer_count_));
-    return Source::Next::kRetry;
-  }
-  const int index = static_cast<int>(b.index);
-  buffers_[index].queued = false;
-  last_frame_us_ = now();
-  stalled_once_ = false;
+  // EINVAL / EPIPE: the stream is not running any more; start it again.
+  say(Level::kWarning, "VIDIOC_DQBUF: " + errno_text(r) + ": restarting the stream");
+  if (!restart_stream(&reason)) lost(reason);
+  *why = options_.device + ": " + errno_text(r);
+}
 
-  // The sequence: a gap is frames the driver dropped; ours runs on across restarts.
+std::int64_t Capture::sequence_of(std::uint32_t driver_sequence) {
+  // A gap is frames the driver dropped; ours runs on across restarts.
   if (!have_sequence_) {
-    sequence_base_ = (last_sequence_ < 0 ? 0 : last_sequence_ + 2) - static_cast<std::int64_t>(b.sequence);
+    sequence_base_ = (last_sequence_ < 0 ? 0 : last_sequence_ + kSequenceStepAfterRestart) -
+                     static_cast<std::int64_t>(driver_sequence);
     have_sequence_ = true;
   } else {
-    const std::uint32_t step = b.sequence - last_driver_sequence_;  // modulo 2^32: wraps are fine
-    if (step == 0 || step > 0x80000000u) {
-      sequence_base_ = last_sequence_ + 1 - static_cast<std::int64_t>(b.sequence);  // went back: runs on
+    const std::uint32_t step = driver_sequence - last_driver_sequence_;  // modulo 2^32: wraps are fine
+    if (step == 0 || step > kSequenceBackwards) {
+      sequence_base_ = last_sequence_ + 1 - static_cast<std::int64_t>(driver_sequence);  // went back: runs on
     } else {
       counters_.dropped += step - 1;
-      sequence_base_ += (b.sequence < last_driver_sequence_) ? (std::int64_t{1} << 32) : 0;
+      sequence_base_ += (driver_sequence < last_driver_sequence_) ? (std::int64_t{1} << 32) : 0;
     }
   }
-  last_driver_sequence_ = b.sequence;
-  const std::int64_t sequence = sequence_base_ + static_cast<std::int64_t>(b.sequence);
+  last_driver_sequence_ = driver_sequence;
+  return sequence_base_ + static_cast<std::int64_t>(driver_sequence);
+}
 
+bool Capture::skipped(const v4l2_buffer& b, std::int64_t sequence, std::string* why) {
   // Skipped buffers still move the sequence on, so the tracker sees the gap.
+  const int index = static_cast<int>(b.index);
   if (b.flags & V4L2_BUF_FLAG_ERROR) {
     ++counters_.errors;
     last_sequence_ = sequence;
@@ -545,7 +599,7 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
     if (!said_error_) say(Level::kWarning, "a buffer flagged V4L2_BUF_FLAG_ERROR is skipped (said once; counted)");
     said_error_ = true;
     *why = options_.device + ": a corrupt frame skipped";
-    return Source::Next::kRetry;
+    return true;
   }
   if (b.bytesused < negotiated_.min_bytes || b.bytesused > buffers_[index].length) {
     ++counters_.short_frames;
@@ -557,14 +611,17 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
                                std::to_string(negotiated_.min_bytes) + ") is skipped (said once; counted)");
     said_short_ = true;
     *why = options_.device + ": a short frame skipped";
-    return Source::Next::kRetry;
+    return true;
   }
+  return false;
+}
 
-  // Timestamps: the driver's when they are CLOCK_MONOTONIC and sane, else the dequeue time.
+std::int64_t Capture::timestamp_of(const v4l2_buffer& b) {
+  // The driver's when they are CLOCK_MONOTONIC and sane, else the dequeue time.
   const std::int64_t t_now = now();
   std::int64_t ts = static_cast<std::int64_t>(b.timestamp.tv_sec) * 1000000 + b.timestamp.tv_usec;
   const bool monotonic = (b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC;
-  if (!monotonic || ts > t_now + 1000000 || ts < t_now - 10000000) {
+  if (!monotonic || ts > t_now + kTimestampAheadUs || ts < t_now - kTimestampBehindUs) {
     ++counters_.restamped;
     if (!said_restamp_)
       say(Level::kWarning, std::string("buffer timestamps are ") +
@@ -578,8 +635,11 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
     ts = last_timestamp_us_ + 1;
   }
   last_timestamp_us_ = ts;
-  last_sequence_ = sequence;
+  return ts;
+}
 
+void Capture::deliver(const v4l2_buffer& b, std::int64_t sequence, std::int64_t ts, CapturedFrame* out) {
+  const int index = static_cast<int>(b.index);
   const auto* data = static_cast<const std::uint8_t*>(buffers_[index].address);
   *out = CapturedFrame{};
   out->format = pixel_format_of(negotiated_.fourcc);
@@ -597,7 +657,6 @@ Source::Next Capture::next(CapturedFrame* out, std::string* why) {
   out->timestamp_us = ts;
   held_ = index;
   ++counters_.frames;
-  return Source::Next::kFrame;
 }
 
 void Capture::stats_json(char* buf, std::size_t size) const {

@@ -28,6 +28,10 @@
 #include "source.h"
 #include "v4l2/v4l2_device.h"
 
+struct v4l2_buffer;  // linux/videodev2.h, kept out of this header
+struct v4l2_format;
+struct v4l2_pix_format;
+
 namespace mn::daemon::v4l2 {
 
 struct CaptureOptions {
@@ -105,10 +109,27 @@ class Capture {
   bool start(std::string* why);  // open + negotiate + map + stream on
   void stop();                   // stream off, unmap, close
   bool negotiate(std::string* why);
+  // negotiate's steps: the format (the one asked for, or the first of ours offered),
+  // S_FMT, the driver's answer checked, and the frame rate.
+  bool choose_format(std::uint32_t* chosen, std::string* why);
+  bool set_format(std::uint32_t chosen, v4l2_format* fmt, std::string* why);
+  bool check_format(std::uint32_t chosen, const v4l2_pix_format& p, std::string* why);
+  void negotiate_fps();
   bool map_buffers(std::string* why);
   int queue(int index);  // QBUF: 0 or -errno
   void lost(const std::string& what);
   bool restart_stream(std::string* why);
+  // next's steps, in order. give_back, reopen and dequeue return whether next() goes on,
+  // stalled and skipped whether it stops there; *why is set as next() documents.
+  bool give_back(std::string* why);                // re-queues the held buffer
+  bool reopen(std::string* why);                   // while away: start again when the back-off allows
+  bool stalled(std::string* why);                  // no frame for stall_ms: restart, or reopen
+  bool dequeue(v4l2_buffer* b, std::string* why);  // poll, DQBUF, a buffer index of ours
+  void dequeue_failed(int r, const v4l2_buffer& b, std::string* why);
+  std::int64_t sequence_of(std::uint32_t driver_sequence);                      // ours, counting the driver's gaps
+  bool skipped(const v4l2_buffer& b, std::int64_t sequence, std::string* why);  // error-flagged or short
+  std::int64_t timestamp_of(const v4l2_buffer& b);                              // CLOCK_MONOTONIC, increasing
+  void deliver(const v4l2_buffer& b, std::int64_t sequence, std::int64_t ts, CapturedFrame* out);
   std::int64_t now() const { return clock_.now_us(); }
   void say(Level level, const std::string& text) const;
 
