@@ -45,6 +45,28 @@ void install_signals() {
   signal(SIGPIPE, SIG_IGN);  // a client gone mid-send is an error code, not a death
 }
 
+constexpr std::size_t kLeastMessageQueueBytes = 4096;  // the smallest message queue the C API takes
+constexpr long kRefusalsPerWarning = 100;              // a refused frame is logged once per this many
+// At exit, how long queued poses may take to go out: after SIGTERM, and at the end of a recording.
+constexpr int kDrainOnSignalMs = 200, kDrainAtEndMs = 2000;
+
+// The C API's view of a captured frame (the pixels stay the source's).
+mn_frame to_mn_frame(const CapturedFrame& cf) {
+  mn_frame f{};
+  f.struct_size = sizeof f;
+  f.format = cf.format;
+  f.data = cf.data;
+  f.size_bytes = cf.size_bytes;
+  f.width = cf.width;
+  f.height = cf.height;
+  f.stride_bytes = cf.stride_bytes;
+  f.uv_data = cf.uv_data;
+  f.uv_stride_bytes = cf.uv_stride_bytes;
+  f.sequence = cf.sequence;
+  f.timestamp_us = cf.timestamp_us;
+  return f;
+}
+
 const char* kUsage =
     "usage: marionetted [--config FILE] [--source SRC] [--listen unix:PATH|tcp:HOST:PORT]...\n"
     "                   [--model FILE] [--SECTION.KEY=VALUE]... [--check-config]\n"
@@ -270,7 +292,21 @@ struct Daemon {
   }
 
   int run() {
-    std::string why;
+    if (!open_the_source() || !create_tracker() || !start_server()) return 1;
+    if (!cfg.model_load.empty()) load_model();
+    sd_notify(0, "READY=1");
+    // A recording can wait for its audience, so that a client sees every frame's pose.
+    if (cfg.source_wait_clients > 0) {
+      log(LogLevel::kInfo, "waiting for %d client(s) before the first frame", cfg.source_wait_clients);
+      wait_while([&] { return server.stats().clients < cfg.source_wait_clients; });
+    }
+    const std::int64_t loop_start_us = monotonic_us();
+    const long frames_taken = frame_loop(loop_start_us);
+    shut_down(frames_taken, static_cast<double>(monotonic_us() - loop_start_us) / 1e6);
+    return 0;
+  }
+
+  bool open_the_source() {
     SourceOptions so;
     so.uri = cfg.source_uri;
     so.loop = cfg.source_loop;
@@ -279,13 +315,17 @@ struct Daemon {
     so.width = cfg.source_width;
     so.height = cfg.source_height;
     so.buffers = cfg.source_buffers;
+    std::string why;
     source = open_source(so, &why);
     if (!source) {
       log(LogLevel::kErr, "cannot open the source: %s", why.c_str());
-      return 1;
+      return false;
     }
     log(LogLevel::kInfo, "source %s", source->describe().c_str());
+    return true;
+  }
 
+  bool create_tracker() {
     mn_config mc;
     mn_config_init(&mc);
     mc.width = source->width();
@@ -296,57 +336,59 @@ struct Daemon {
     mc.smooth = cfg.smooth ? 1 : 0;
     mc.recalibrate_after_lost = cfg.recalibrate_after_lost;
     // Every message goes to the callback below, never to the polling queue: the least
-    // the API takes (4 KiB) instead of its 1 MiB default, out of a kiosk's arena.
-    mc.message_queue_bytes = 4096;
+    // the API takes instead of its 1 MiB default, out of a kiosk's arena.
+    mc.message_queue_bytes = kLeastMessageQueueBytes;
     std::size_t arena = 0;
     mn_status s = mn_memory_required(&mc, &arena);
     if (s == MN_OK) s = mn_tracker_create(&mc, nullptr, 0, &tracker);
     if (s != MN_OK) {
       log(LogLevel::kErr, "cannot create the tracker for %dx%d frames: %s", mc.width, mc.height, mn_status_str(s));
-      return 1;
+      return false;
     }
     log(LogLevel::kInfo, "tracker: %dx%d, arena %.1f MiB", mc.width, mc.height, static_cast<double>(arena) / 1048576);
     mn_tracker_set_message_callback(
         tracker,
         [](void* user, const char* line, std::size_t n) { static_cast<Daemon*>(user)->server.broadcast(line, n); },
         this);
+    return true;
+  }
 
+  bool start_server() {
     ServerOptions opt;
     opt.listen = cfg.listen;
     opt.max_clients = cfg.max_clients;
     opt.queue_bytes = static_cast<std::size_t>(cfg.client_queue_kib) * 1024;
     opt.socket_mode = cfg.socket_mode;
+    std::string why;
     if (!server.start(opt, &why)) {
       log(LogLevel::kErr, "cannot listen: %s", why.c_str());
-      return 1;
+      return false;
     }
     for (const std::string& e : server.endpoints()) log(LogLevel::kInfo, "listening on %s", e.c_str());
+    return true;
+  }
 
-    if (!cfg.model_load.empty()) {
-      char reason[512] = "";
-      s = mn_tracker_load_model(tracker, cfg.model_load.c_str(), reason, sizeof reason);
-      if (s == MN_OK) {
-        saved_model_id = status().model_id;  // loaded, not learnt: nothing new to autosave
-        log(LogLevel::kInfo, "model %s loaded: tracking without calibration", cfg.model_load.c_str());
-      } else {
-        log(LogLevel::kWarning, "model %s refused (%s): %s; calibrating instead", cfg.model_load.c_str(),
-            mn_status_str(s), reason);
-      }
+  void load_model() {
+    char reason[512] = "";
+    const mn_status s = mn_tracker_load_model(tracker, cfg.model_load.c_str(), reason, sizeof reason);
+    if (s == MN_OK) {
+      saved_model_id = status().model_id;  // loaded, not learnt: nothing new to autosave
+      log(LogLevel::kInfo, "model %s loaded: tracking without calibration", cfg.model_load.c_str());
+    } else {
+      log(LogLevel::kWarning, "model %s refused (%s): %s; calibrating instead", cfg.model_load.c_str(),
+          mn_status_str(s), reason);
     }
-    sd_notify(0, "READY=1");
+  }
 
-    // A recording can wait for its audience, so that a client sees every frame's pose.
-    if (cfg.source_wait_clients > 0) {
-      log(LogLevel::kInfo, "waiting for %d client(s) before the first frame", cfg.source_wait_clients);
-      wait_while([&] { return server.stats().clients < cfg.source_wait_clients; });
-    }
-
+  // Frames from the source into the tracker until SIGTERM or the end of a recording;
+  // returns how many the tracker took.
+  long frame_loop(std::int64_t start_us) {
     StatsWindow window;
-    window.start_us = monotonic_us();
-    const std::int64_t loop_start_us = window.start_us;
+    window.start_us = start_us;
     long frames_taken = 0;
     long bad_frames = 0;
     CapturedFrame cf;
+    std::string why;
     while (!g_stop) {
       service();
       const std::int64_t now = monotonic_us();
@@ -357,13 +399,7 @@ struct Daemon {
       }
       const Source::Next next = source->next(&cf, &why);
       if (next == Source::Next::kEnd) {
-        if (!why.empty()) log(LogLevel::kWarning, "the recording stopped early: %s", why.c_str());
-        log(LogLevel::kNotice, "the recording ended");
-        // Every frame read gets its pose before the stream closes: wait for a model being
-        // learnt here (answering signals, commands and the watchdog), then catch up.
-        wait_while([&] { return status().learning != 0; });
-        if (!g_stop) mn_tracker_finish(tracker);
-        service();  // (autosaves a model learnt at the very end)
+        end_of_recording(why);
         break;
       }
       if (next == Source::Next::kRetry) continue;
@@ -376,33 +412,38 @@ struct Daemon {
         });
         if (g_stop) break;
       }
-      mn_frame f{};
-      f.struct_size = sizeof f;
-      f.format = cf.format;
-      f.data = cf.data;
-      f.size_bytes = cf.size_bytes;
-      f.width = cf.width;
-      f.height = cf.height;
-      f.stride_bytes = cf.stride_bytes;
-      f.uv_data = cf.uv_data;
-      f.uv_stride_bytes = cf.uv_stride_bytes;
-      f.sequence = cf.sequence;
-      f.timestamp_us = cf.timestamp_us;
-      s = mn_tracker_push_frame(tracker, &f);
-      if (s != MN_OK) {
-        // A bad frame is skipped; the stream goes on. Said once in a while, not per frame.
-        if (bad_frames++ % 100 == 0)
-          log(LogLevel::kWarning, "frame %" PRId64 " refused: %s (%ld so far)", cf.sequence, mn_status_str(s),
-              bad_frames);
-        continue;
-      }
+      if (!push(cf, &bad_frames)) continue;
       window.add(static_cast<double>(monotonic_us() - cf.timestamp_us) / 1000.0);
       ++frames_taken;
     }
-    const double loop_s = static_cast<double>(monotonic_us() - loop_start_us) / 1e6;
+    return frames_taken;
+  }
+
+  void end_of_recording(const std::string& why) {
+    if (!why.empty()) log(LogLevel::kWarning, "the recording stopped early: %s", why.c_str());
+    log(LogLevel::kNotice, "the recording ended");
+    // Every frame read gets its pose before the stream closes: wait for a model being
+    // learnt here (answering signals, commands and the watchdog), then catch up.
+    wait_while([&] { return status().learning != 0; });
+    if (!g_stop) mn_tracker_finish(tracker);
+    service();  // (autosaves a model learnt at the very end)
+  }
+
+  // One frame into the tracker; false when it refused the frame.
+  bool push(const CapturedFrame& cf, long* bad_frames) {
+    const mn_frame f = to_mn_frame(cf);
+    const mn_status s = mn_tracker_push_frame(tracker, &f);
+    if (s == MN_OK) return true;
+    // A bad frame is skipped; the stream goes on. Said once in a while, not per frame.
+    if ((*bad_frames)++ % kRefusalsPerWarning == 0)
+      log(LogLevel::kWarning, "frame %" PRId64 " refused: %s (%ld so far)", cf.sequence, mn_status_str(s), *bad_frames);
+    return false;
+  }
+
+  void shut_down(long frames_taken, double loop_s) {
     sd_notify(0, "STOPPING=1");
     // Poses already queued still go out; a stalled client does not hold the exit up.
-    server.drain(g_stop ? 200 : 2000);
+    server.drain(g_stop ? kDrainOnSignalMs : kDrainAtEndMs);
     const ServerStats ss = server.stats();
     server.stop();
     mn_tracker_destroy(tracker);  // cancels a model being learnt
@@ -411,7 +452,6 @@ struct Daemon {
         "stopped: %ld frames in %.2f s (%.1f fps), %ld clients served, %ld messages dropped for slow clients",
         frames_taken, loop_s, static_cast<double>(frames_taken) / std::max(loop_s, 1e-6), ss.accepted,
         ss.dropped_messages);
-    return 0;
   }
 };
 

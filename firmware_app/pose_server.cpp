@@ -27,6 +27,7 @@ constexpr std::size_t kMaxCommandLine = kMaxClientLineBytes;
 constexpr std::size_t kMaxPendingCommands = 16;  // beyond: "busy", not an unbounded queue
 constexpr int kAcceptPauseMs = 200;              // after accept4 fails (no fds left): let poll rest
 constexpr int kReadsPerRound = 16;               // of a client's input buffer (kMaxCommandLine) each
+constexpr int kBacklog = 64;                     // listen(2)'s queue of connections not yet accepted
 constexpr std::string_view kTooMany = "{\"type\":\"error\",\"error\":\"too many clients\"}\n";
 
 bool starts_with(const char* line, std::size_t n, std::string_view prefix) {
@@ -34,6 +35,91 @@ bool starts_with(const char* line, std::size_t n, std::string_view prefix) {
 }
 
 std::string errno_text() { return std::strerror(errno); }
+
+// A listening unix socket at a.path, mode `mode`, or -1 with *why. A socket file already
+// there is replaced when it is stale (from a crash), never when a server answers on it.
+int listen_unix(const ListenAddress& a, unsigned mode, std::string* why) {
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (a.path.size() >= sizeof(addr.sun_path)) {
+    *why = a.text + ": the socket path is too long";
+    return -1;
+  }
+  std::memcpy(addr.sun_path, a.path.c_str(), a.path.size() + 1);
+  const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  struct stat st {};
+  if (lstat(a.path.c_str(), &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) {
+      *why = a.text + ": exists and is not a socket; not replacing it";
+      close(fd);
+      return -1;
+    }
+    // A socket file: live if another server answers on it, else stale from a crash.
+    const int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    const bool live = connect(probe, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+    close(probe);
+    if (live) {
+      *why = a.text + ": another server is listening there";
+      close(fd);
+      return -1;
+    }
+    unlink(a.path.c_str());
+  }
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
+      chmod(a.path.c_str(), static_cast<mode_t>(mode)) != 0 || listen(fd, kBacklog) != 0) {
+    *why = a.text + ": " + errno_text();
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// The address a TCP socket is bound to ("tcp:HOST:PORT", "tcp:[HOST]:PORT"; port 0
+// resolved), or `asked` for another address family.
+std::string bound_address(int fd, const std::string& asked) {
+  sockaddr_storage bound{};
+  socklen_t len = sizeof bound;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &len);
+  char name[INET6_ADDRSTRLEN] = "?";
+  if (bound.ss_family == AF_INET) {
+    const auto* in4 = reinterpret_cast<const sockaddr_in*>(&bound);
+    inet_ntop(AF_INET, &in4->sin_addr, name, sizeof name);
+    return std::string("tcp:") + name + ":" + std::to_string(ntohs(in4->sin_port));
+  }
+  if (bound.ss_family == AF_INET6) {
+    const auto* in6 = reinterpret_cast<const sockaddr_in6*>(&bound);
+    inet_ntop(AF_INET6, &in6->sin6_addr, name, sizeof name);
+    return std::string("tcp:[") + name + "]:" + std::to_string(ntohs(in6->sin6_port));
+  }
+  return asked;
+}
+
+// A listening TCP socket for a.host:a.port, with *text set to the address bound, or -1
+// with *why.
+int listen_tcp(const ListenAddress& a, std::string* text, std::string* why) {
+  addrinfo hints{};
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
+  addrinfo* res = nullptr;
+  const std::string host = a.host == "localhost" ? "127.0.0.1" : a.host;
+  const std::string port = std::to_string(a.port);
+  if (const int e = getaddrinfo(host.c_str(), port.c_str(), &hints, &res); e != 0) {
+    *why = a.text + ": " + gai_strerror(e);
+    return -1;
+  }
+  const int fd = socket(res->ai_family, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  const int one = 1;
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+  const bool ok = fd >= 0 && bind(fd, res->ai_addr, res->ai_addrlen) == 0 && listen(fd, kBacklog) == 0;
+  freeaddrinfo(res);
+  if (!ok) {
+    *why = a.text + ": " + errno_text();
+    if (fd >= 0) close(fd);
+    return -1;
+  }
+  *text = bound_address(fd, *text);
+  return fd;
+}
 }  // namespace
 
 struct PoseServer::Client {
@@ -76,76 +162,11 @@ bool PoseServer::start(const ServerOptions& options, std::string* why) {
     if (a.kind == ListenAddress::Kind::kUnix) {
       l.is_unix = true;
       l.path = a.path;
-      sockaddr_un addr{};
-      addr.sun_family = AF_UNIX;
-      if (a.path.size() >= sizeof(addr.sun_path)) {
-        *why = a.text + ": the socket path is too long";
-        return false;
-      }
-      std::memcpy(addr.sun_path, a.path.c_str(), a.path.size() + 1);
-      l.fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-      struct stat st {};
-      if (lstat(a.path.c_str(), &st) == 0) {
-        if (!S_ISSOCK(st.st_mode)) {
-          *why = a.text + ": exists and is not a socket; not replacing it";
-          close(l.fd);
-          return false;
-        }
-        // A socket file: live if another server answers on it, else stale from a crash.
-        const int probe = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-        const bool live = connect(probe, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
-        close(probe);
-        if (live) {
-          *why = a.text + ": another server is listening there";
-          close(l.fd);
-          return false;
-        }
-        unlink(a.path.c_str());
-      }
-      if (bind(l.fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
-          chmod(a.path.c_str(), static_cast<mode_t>(options.socket_mode)) != 0 || listen(l.fd, 64) != 0) {
-        *why = a.text + ": " + errno_text();
-        close(l.fd);
-        return false;
-      }
+      l.fd = listen_unix(a, options.socket_mode, why);
     } else {
-      addrinfo hints{};
-      hints.ai_socktype = SOCK_STREAM;
-      hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
-      addrinfo* res = nullptr;
-      const std::string host = a.host == "localhost" ? "127.0.0.1" : a.host;
-      const std::string port = std::to_string(a.port);
-      if (const int e = getaddrinfo(host.c_str(), port.c_str(), &hints, &res); e != 0) {
-        *why = a.text + ": " + gai_strerror(e);
-        return false;
-      }
-      l.fd = socket(res->ai_family, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-      const int one = 1;
-      setsockopt(l.fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-      const bool ok = l.fd >= 0 && bind(l.fd, res->ai_addr, res->ai_addrlen) == 0 && listen(l.fd, 64) == 0;
-      freeaddrinfo(res);
-      if (!ok) {
-        *why = a.text + ": " + errno_text();
-        if (l.fd >= 0) close(l.fd);
-        return false;
-      }
-      sockaddr_storage bound{};
-      socklen_t len = sizeof bound;
-      getsockname(l.fd, reinterpret_cast<sockaddr*>(&bound), &len);
-      char name[INET6_ADDRSTRLEN] = "?";
-      int bound_port = a.port;
-      if (bound.ss_family == AF_INET) {
-        const auto* in4 = reinterpret_cast<const sockaddr_in*>(&bound);
-        inet_ntop(AF_INET, &in4->sin_addr, name, sizeof name);
-        bound_port = ntohs(in4->sin_port);
-        l.text = std::string("tcp:") + name + ":" + std::to_string(bound_port);
-      } else if (bound.ss_family == AF_INET6) {
-        const auto* in6 = reinterpret_cast<const sockaddr_in6*>(&bound);
-        inet_ntop(AF_INET6, &in6->sin6_addr, name, sizeof name);
-        bound_port = ntohs(in6->sin6_port);
-        l.text = std::string("tcp:[") + name + "]:" + std::to_string(bound_port);
-      }
+      l.fd = listen_tcp(a, &l.text, why);
     }
+    if (l.fd < 0) return false;
     listeners_.push_back(l);
   }
   thread_ = std::thread([this] { loop(); });
