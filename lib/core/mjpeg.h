@@ -57,6 +57,10 @@ class MjpegDecoder {
 
  private:
   void reset();  // drops the TurboJPEG handle after a failure (see mjpeg.cpp)
+  // decode's steps once the arguments hold: the header against the expected w x h, then
+  // the pixels into rgb_.
+  Status read_header(const std::uint8_t* data, std::size_t size, int w, int h, std::string* why);
+  Status decompress(const std::uint8_t* data, std::size_t size, int w, int h, std::string* why);
 
   void* handle_ = nullptr;         // tjhandle; void* keeps turbojpeg.h out of this header
   std::vector<std::uint8_t> rgb_;  // the decoded frame, packed R G B
