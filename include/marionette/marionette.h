@@ -7,7 +7,8 @@
  * mn_status; no C++ exception, abort() or exit() crosses it.
  *
  * The handle is an mn_tracker: push camera frames into it and read back its state,
- * its progress and poses. Behind it runs the pipeline of DESIGN.md:
+ * its progress and poses. Behind it runs the pipeline of docs/design.md, "Data flows
+ * one way":
  *
  *   CALIBRATING  collecting the calibration exercise (progress 0..1, a reason to show)
  *   ACQUIRING    the model is being learnt on the tracker's own worker thread; frames
@@ -18,20 +19,19 @@
  *
  * Memory: everything the per-frame path needs is sized from the config at create time
  * in one arena whose size mn_memory_required() reports; the caller may provide it. The
- * model-learning step runs on its worker thread with its own bounded heap (its peak is
- * measured by `marionette bench`, key acquire_peak_mib), and a new model's tracker
- * buffers are allocated once when the model arrives. After that, pushing a raw frame
- * (every format but MJPEG, whose decoder allocates inside libjpeg) and emitting its
- * pose allocate nothing. marionetted and the marionette CLI set glibc to keep freed memory
- * mapped (mallopt M_MMAP_THRESHOLD 32 MiB, M_TRIM_THRESHOLD 256 MiB) before they start
- * any thread, and `marionette bench` measures acquisition so; an application that does
- * not learns a model about a third slower (measured on a virtual machine, where a page
- * fault costs ~5 us), paying a fault for every 4 KiB that the learning step's pyramids
- * and planes take again. When a model is learnt the library hands the heap's free
- * memory back to the system (malloc_trim), whichever the settings.
+ * model-learning step runs on its worker thread with its own bounded heap (`marionette
+ * bench` reports its peak as acquire_peak_mib), and a new model's tracker buffers are
+ * allocated once when the model arrives. After that, pushing a raw frame (every format
+ * but MJPEG, whose decoder allocates inside libjpeg) and emitting its pose allocate
+ * nothing. An application that learns models does so faster if, before it starts any
+ * thread, it has glibc keep freed memory mapped (mallopt M_MMAP_THRESHOLD and
+ * M_TRIM_THRESHOLD, as marionetted and the marionette CLI do), since the learning step
+ * otherwise page-faults its pyramids and planes in afresh each time it allocates them.
+ * When a model is learnt the library hands the heap's free memory back to the system
+ * (malloc_trim), whichever the settings.
  *
  * Messages: the library formats every state change, model and pose as one line of the
- * pose stream (DESIGN.md, "Pose stream": JSON, '\n'-terminated). They are delivered in
+ * pose stream (docs/design.md, "Pose stream": JSON, '\n'-terminated). They are delivered in
  * order, either to a callback or, when none is set, queued for mn_tracker_next_message().
  *
  * Threads: every function on one handle may be called from any thread; calls on one
@@ -150,8 +150,8 @@ typedef enum mn_pixel_format {
 
 /* One camera frame. The library copies what it keeps: the buffer is the caller's again on return. */
 typedef struct mn_frame {
-  size_t struct_size; /* sizeof(mn_frame) */
-  mn_pixel_format format;
+  size_t struct_size;        /* sizeof(mn_frame) */
+  mn_pixel_format format;    /* how data is laid out */
   const uint8_t* data;       /* plane 0 */
   size_t size_bytes;         /* bytes the buffer really holds (V4L2 bytesused) */
   int width, height;         /* must equal the config's */
@@ -182,8 +182,8 @@ typedef enum mn_state { MN_STATE_CALIBRATING = 0, MN_STATE_ACQUIRING, MN_STATE_T
 MN_EXPORT const char* mn_state_str(mn_state state);
 
 typedef struct mn_status_info {
-  size_t struct_size; /* sizeof(mn_status_info), set by the caller */
-  mn_state state;
+  size_t struct_size;       /* sizeof(mn_status_info), set by the caller */
+  mn_state state;           /* the tracker's state now (the list above) */
   double progress;          /* CALIBRATING: share of the window collected, 0..1; else -1 */
   char reason[160];         /* what to tell the user ("" when nothing), NUL-terminated */
   int model_id;             /* 0 before the first model; grows with each new one */
@@ -223,30 +223,43 @@ MN_EXPORT mn_status mn_tracker_next_message(mn_tracker* tracker, char* buf, size
 
 #define MN_MAX_LINKS 24
 
+/* Image coordinates below are pixels of the current frame: x to the right, y down. */
 typedef struct mn_link_pose {
   int id;       /* the model's link id */
-  double x, y;  /* where the link's reference-frame centroid is now, pixels */
-  double angle; /* rotation from the reference frame, radians, counter-clockwise in the image */
-  double scale; /* size relative to the reference frame (a root's zoom, a child's stretch) */
+  double x, y;  /* where the link's reference-frame centroid is now */
+  double angle; /* the link axis's turn from the reference frame, radians in [-pi, pi]; positive turns
+                   +x towards +y (clockwise as the image is shown) */
+  double scale; /* the link axis's length relative to the reference frame: a root's zoom, a child's
+                   stretch along its axis (with its parents' zoom) */
 } mn_link_pose;
 
 typedef struct mn_joint_pose {
-  int parent, child; /* link ids */
-  double x, y;       /* pixels */
+  int parent, child; /* the link ids the joint connects */
+  double x, y;       /* where the joint is now (carried by the child link) */
 } mn_joint_pose;
 
 typedef struct mn_tip_pose {
-  int link;    /* a leaf link's id */
-  double x, y; /* its distal end, pixels */
+  int link;    /* a leaf link's id (a link with a parent and no children) */
+  double x, y; /* its distal end now: the far end of its texture along its axis */
 } mn_tip_pose;
 
+/* One pose, as the last pose message of the pose stream carries it (same values, smoothed as sent). */
 typedef struct mn_pose {
-  size_t struct_size; /* sizeof(mn_pose), set by the caller */
-  int64_t seq, sequence, timestamp_us;
-  int model_id;
-  mn_state state; /* MN_STATE_TRACKING or MN_STATE_LOST (a LOST pose is the last good one) */
-  double confidence;
-  int link_count, joint_count, tip_count;
+  size_t struct_size;   /* sizeof(mn_pose), set by the caller */
+  int64_t seq;          /* the pose message's number: 0 for the handle's first pose, one more for each pose
+                           after it, whatever the model or state (the stream's "seq") */
+  int64_t sequence;     /* the mn_frame.sequence of the frame the pose belongs to (the stream's "frame") */
+  int64_t timestamp_us; /* that frame's mn_frame.timestamp_us (the stream's "t_us") */
+  int model_id;         /* the model tracked, as mn_status_info.model_id */
+  mn_state state;       /* MN_STATE_TRACKING or MN_STATE_LOST (a LOST pose repeats the last good one) */
+  double confidence;    /* 0..1: the mean over links of the share of each link's texture (weighted by its
+                           alpha) that the frame matches within 25 gray levels where the tracker put the
+                           link; while LOST, that of the search's best guess in this frame */
+  int link_count;       /* entries used in links[], one per model link */
+  int joint_count;      /* entries used in joints[], one per model joint */
+  int tip_count;        /* entries used in tips[], one per leaf link */
+  /* links[] has parents before children; joints[] and tips[] follow the order of their
+     (child) links in links[]. */
   mn_link_pose links[MN_MAX_LINKS];
   mn_joint_pose joints[MN_MAX_LINKS];
   mn_tip_pose tips[MN_MAX_LINKS];
