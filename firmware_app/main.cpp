@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // marionetted, the kiosk daemon: `marionetted [--config FILE] [--source SRC]
-// [--listen unix:PATH] [--listen tcp:HOST:PORT] [--model FILE]` (DESIGN.md).
+// [--listen unix:PATH] [--listen tcp:HOST:PORT] [--model FILE]` (docs/design.md, "Daemon").
 #include <cstdio>
 
 #include "core/resident_heap.h"

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The pose server: the pose stream (DESIGN.md) to every client of a Unix socket (mode
-// 0660 by default) and of TCP (127.0.0.1 by default), one JSON object per line.
+// The pose server: the pose stream (docs/design.md, "Pose stream") to every client of
+// a Unix socket (mode 0660 by default) and of TCP (127.0.0.1 by default), one JSON
+// object per line.
 //
 // - A new client gets `hello`, the current `model` and the current `state` first.
 // - Each client has a bounded queue: a client that reads slowly loses its oldest

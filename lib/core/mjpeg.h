@@ -6,9 +6,10 @@
 // Memory: the decoder keeps one RGB buffer, sized at the first frame (and again only
 // if the frame size changes). libjpeg-turbo itself allocates and frees its working
 // memory inside every decode (its memory pools and TurboJPEG's row pointers), so an
-// MJPEG source is not on DESIGN.md's zero-allocation path, which holds for the raw
-// formats of pixel_format.h; the number of allocations per frame is bounded and
-// independent of the frame's content, and none is ours.
+// MJPEG source is not on the zero-allocation path of docs/design.md, "Real-time and
+// memory rules", which holds for the raw formats of pixel_format.h; the number of
+// allocations per frame is bounded and independent of the frame's content, and none
+// is ours.
 #pragma once
 
 #include <cstddef>

@@ -2,7 +2,8 @@
 // Learning a model from a calibration window, and catching its tracker up through that
 // window, as one job: run inline (`marionette replay`, where frames wait for it) or on
 // a worker thread of its own while frames keep arriving (the C API and the daemon,
-// DESIGN.md: "ACQUIRING: model being built off the capture thread").
+// docs/design.md, "Data flows one way": "ACQUIRING (model being built off the capture
+// thread)").
 //
 // The job reads the window's slots and nothing else the pipeline touches, so the
 // capture thread can fill the ring meanwhile; it hands back the tracker, positioned

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The pipeline's frame memory, carved once from one arena (DESIGN.md, "Real-time and
+// The pipeline's frame memory, carved once from one arena (docs/design.md, "Real-time and
 // memory rules"): the current frame's gray and RGB planes, the calibration window's
 // slots, the window's reference-frame colour, and the ring that keeps frames arriving
 // while a model is being learnt.

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
-// The pipeline's state machine (DESIGN.md, "Data flows one way"): CALIBRATING collects
+// The pipeline's state machine (docs/design.md, "Data flows one way"): CALIBRATING collects
 // the exercise window, ACQUIRING learns the model from it, TRACKING follows the model
 // (catching up through the window's frames first, and through the ring of frames that
 // arrived meanwhile, so that every frame gets a pose), LOST after the tracker's
 // confidence drops, and back to CALIBRATING when the user stays lost. Every message
-// (state, model, pose) goes, in order, to one sink as a pose-stream line (DESIGN.md,
+// (state, model, pose) goes, in order, to one sink as a pose-stream line (docs/design.md,
 // "Pose stream"), on the thread that pushes.
 //
 // Acquisition runs inline (`marionette replay`: frames wait for it) or, with

@@ -24,11 +24,8 @@ namespace mn::track {
 ///   cutoff react late to a start, higher lets the jitter itself raise the cutoff.
 struct OneEuroOptions {
   double min_cutoff_hz = 1.0;
-  // Per px/s of joint speed. The 1 euro demo's 0.007 lags a moving elbow by pixels: on
-  // upper-body (300 frames, model from the daemon's own window) the elbows' Mean(Delta)
-  // was 2.23 / 3.21 px with it, 1.13 / 1.67 with 0.05 and 0.51 / 0.99 with 0.3, against
-  // 0.31 / 0.83 unsmoothed (marionette replay --smooth, then eval). 0.3 would hardly
-  // smooth a still point's jitter any more (1.6-fold at 2 px); 0.05 keeps 2.5-fold.
+  // Per px/s of joint speed. The 1 euro demo's 0.007 lags a moving elbow by pixels, and
+  // a beta large enough to take the lag away would hardly smooth a still point's jitter.
   double beta = 0.05;
   double d_cutoff_hz = 1.0;
 };

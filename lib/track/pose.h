@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // One frame's tracking result: what a `pose` message of the pose stream carries
-// (DESIGN.md, "Pose stream"). Fixed capacity, so that producing one allocates nothing.
+// (docs/design.md, "Pose stream"). Fixed capacity, so that producing one allocates nothing.
 #pragma once
 
 #include <cstdint>
@@ -37,7 +37,7 @@ struct TipPose {
 };
 
 struct Pose {
-  int frame = 0;          // 0-based frame index (DESIGN.md)
+  int frame = 0;          // 0-based frame index (docs/design.md, "Pose stream")
   std::int64_t t_us = 0;  // capture time, CLOCK_MONOTONIC microseconds
   TrackState state = TrackState::kTracking;
   double confidence = 0;  // 0..1

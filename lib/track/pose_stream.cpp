@@ -68,7 +68,7 @@ int format_pose_message(const Pose& p, long seq, int model_id, char* buf, std::s
 }
 
 std::string hello_message(int width, int height) {
-  // Ordered: "type" first, as in DESIGN.md's examples and the pose line.
+  // Ordered: "type" first, as in the examples of docs/design.md, "Pose stream", and the pose line.
   return nlohmann::ordered_json{{"type", "hello"}, {"protocol", kPoseProtocol}, {"width", width}, {"height", height}}
              .dump() +
          "\n";

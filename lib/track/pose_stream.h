@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The pose stream's messages (DESIGN.md, "Pose stream"): one JSON object a line. The
+// The pose stream's messages (docs/design.md, "Pose stream"): one JSON object a line. The
 // `pose` line, written every frame, is formatted into a caller's buffer without any
 // allocation; the rarer messages (hello, model, state) return strings.
 #pragma once

@@ -123,9 +123,8 @@ TEST(ApiTracker, ConfigIsCheckedBeforeAnythingIsAllocated) {
 }
 
 // The kiosk board's budget is 48 MiB for the arena and the code. At 640x480 with the
-// defaults the arena is 47.0 MiB (98.9 before the calibration window was kept in gray
-// with one colour frame): the window 17.6, the ring 26.4, the reference frame's colour
-// and the frame being pushed 2.1, the message queue 1. It must not grow back.
+// defaults the arena holds the calibration window in gray with one colour frame, the
+// ring, the frame being pushed and the message queue; it must not grow past the bound.
 TEST(ApiTracker, TheDefaultArenaAt640x480StaysWithinTheKioskBudget) {
   mn_config c;
   mn_config_init(&c);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // V4L2 capture over the scripted device (fake_v4l2_device.h): negotiation read back and
-// honoured, buffer counts, and every fault the issue lists injected on demand: EINTR,
+// honoured, buffer counts, and every fault a kiosk camera shows injected on demand: EINTR,
 // EAGAIN, EIO, V4L2_BUF_FLAG_ERROR, sequence gaps, timestamps of another clock, a short
 // bytesused, a stall, and an unplug (ENODEV) with reopening under back-off. The real
 // kernel driver (vivid) is tested in tests/vivid.

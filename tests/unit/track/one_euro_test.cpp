@@ -103,8 +103,8 @@ TEST(OneEuroFilter, ALargerBetaLagsLessOnARamp) {
 
 // A still point with 2 px of Gaussian tracker noise: the defaults keep the cutoff near
 // 1 Hz, which at 30 Hz leaves sqrt(alpha / (2 - alpha)) ~ 0.32 of the noise's standard
-// deviation (more here, as the noise's own speed raises the cutoff: 2.47-fold measured
-// with beta 0.05); we ask for at least a 2.4-fold reduction and no bias.
+// deviation (more here, as the noise's own speed raises the cutoff); we ask for at
+// least a 2.4-fold reduction and no bias.
 TEST(OneEuroFilter, JitterOnAStillPointIsReducedAtLeastTwoPointFourFold) {
   OneEuroFilter f;
   std::mt19937 rng(12345);

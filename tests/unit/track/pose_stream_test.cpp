@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The pose stream's lines (DESIGN.md): every one valid JSON whatever the numbers, the
-// fields the contract names, a buffer too small refused whole.
+// The pose stream's lines (docs/design.md, "Pose stream"): every one valid JSON whatever
+// the numbers, the fields the contract names, a buffer too small refused whole.
 #include "track/pose_stream.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The tracker's per-frame path makes no heap allocation (issue 4, "Fixed memory"): this
+// The tracker's per-frame path makes no heap allocation (docs/design.md, "Real-time and memory rules"): this
 // binary replaces malloc, calloc, realloc and every operator new with counting versions
 // and tracks 300 frames after a warm-up. Its own binary, since the replacements are
 // process-wide. Under AddressSanitizer the sanitizer owns malloc, so only operator new

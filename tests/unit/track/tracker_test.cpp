@@ -74,7 +74,7 @@ TEST(Tracker, ReportsLostOnBlankFramesAndRecovers) {
   EXPECT_GE(lost_at, 15);
   EXPECT_LE(lost_at, 20) << "LOST should come within a few blank frames";
   EXPECT_GT(back_at, 0) << "never recovered";
-  EXPECT_LE(back_at, 25 + 30) << "recovered too late (the issue allows 30 frames)";
+  EXPECT_LE(back_at, 25 + 30) << "recovered too late (more than 30 frames, a second at 30 fps, after the user is back)";
 }
 
 // The scene's templates with the background's thinned to every 8th pixel, as
