@@ -10,7 +10,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libopencv-dev libeigen3-dev libhwy-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  clang-format ccache
+  clang-format universal-ctags ccache
   libpng-dev libturbojpeg0-dev libinih-dev libsystemd-dev
   clang libclang-rt-14-dev
   qemu-system-x86 busybox-static v4l-utils cpio xz-utils

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
 # README command 2: set everything up and run the whole test suite:
-#   1. the format check (clang-format),
+#   1. the format check (clang-format) and the function-length check (universal-ctags: no
+#      function in lib/ or firmware_app/ over 80 lines),
 #   2. the Release build with warnings as errors, and every test (unit, api, fuzz corpus
 #      replays, integration: the CLI and the daemon, the soak included, and the vivid guest),
 #   3. the unit, API and fuzz-corpus tests again under AddressSanitizer + UndefinedBehaviorSanitizer,
@@ -14,6 +15,26 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${JOBS:-$(nproc)}
+
+# No function in lib/ or firmware_app/ over 80 lines, as universal-ctags measures it: from
+# the line its tag is on (the signature) to its end line, both included.
+check_function_length() {
+  local max=80 long
+  ctags --version 2>/dev/null | grep -q 'Universal Ctags' ||
+    { echo "function length: needs universal-ctags (tools/install-deps.sh installs it)" >&2; return 1; }
+  long=$(ctags -R --languages=C,C++ --kinds-c++=f --kinds-c=f --fields=+ne -f - lib firmware_app |
+    awk -F'\t' -v max="$max" '{
+      line = ""; end = ""
+      for (i = 4; i <= NF; i++) { if ($i ~ /^line:/) line = substr($i, 6); if ($i ~ /^end:/) end = substr($i, 5) }
+      if (end != "" && end - line + 1 > max) print end - line + 1, $2 ":" line, $1
+    }' | sort -rn)
+  if [ -n "$long" ]; then
+    echo "function length: $(echo "$long" | wc -l) functions in lib/ and firmware_app/ are over $max lines (lines, file:line, name):"
+    echo "$long"
+    return 1
+  fi
+  echo "function length: none over $max lines in lib/ and firmware_app/"
+}
 
 t_start=$SECONDS
 summary=()
@@ -58,6 +79,9 @@ fi
 
 stage "format check"
 git ls-files '*.c' '*.cpp' '*.h' | xargs clang-format --dry-run --Werror
+
+stage "function length check"
+check_function_length
 
 stage "release build (-Werror)"
 cmake --preset ci
