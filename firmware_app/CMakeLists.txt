@@ -59,7 +59,7 @@ else()
 endif()
 mn_target_defaults(marionetted)
 # The lean daemon beside it, not installed: the tests show it streams the same and maps
-# none of OpenCV's I/O libraries, and the memory report measures it (README, "Memory").
+# none of OpenCV's I/O libraries, and the memory report measures it (docs/daemon.md, "Memory").
 if(MARIONETTED_OPENCV_REPLAY)
   add_executable(marionetted-lean main.cpp)
   target_link_libraries(marionetted-lean PRIVATE marionetted_core marionetted_replay_lean)

@@ -5,8 +5,8 @@
 //        *.jpg) or any video OpenCV reads; links OpenCV's imgcodecs and videoio.
 //   OFF  replay_reader_lean.cpp: frames directories only, PNG decoded by libpng and
 //        JPEG handed to the tracker as MJPEG. No OpenCV I/O, so the kiosk's daemon does
-//        not map imgcodecs' and videoio's ~250 libraries (GDAL, codecs, ...): tens of
-//        MiB of resident memory (README, "Memory").
+//        not map imgcodecs' and videoio's libraries (GDAL, codecs, ...) and their
+//        resident memory (docs/daemon.md, "Memory").
 // Both list a directory the same way (tools/common/frame_source.h: DIR/frames when a
 // generated sequence, files sorted by name) and refuse a frame whose size differs
 // from the first's, naming the file.
