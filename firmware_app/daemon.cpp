@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -446,12 +447,24 @@ struct Daemon {
     server.drain(g_stop ? kDrainOnSignalMs : kDrainAtEndMs);
     const ServerStats ss = server.stats();
     server.stop();
-    mn_tracker_destroy(tracker);  // cancels a model being learnt
-    tracker = nullptr;
+    const bool learning = status().learning != 0;
     log(LogLevel::kInfo,
         "stopped: %ld frames in %.2f s (%.1f fps), %ld clients served, %ld messages dropped for slow clients",
         frames_taken, loop_s, static_cast<double>(frames_taken) / std::max(loop_s, 1e-6), ss.accepted,
         ss.dropped_messages);
+    if (g_stop && learning) exit_while_learning();
+    mn_tracker_destroy(tracker);  // cancels a model being learnt
+    tracker = nullptr;
+  }
+
+  // A model half learnt is only lost work, and nothing is being written (saves run on
+  // this thread): on a signal the process ends now rather than after the worker's
+  // current stage, which can take seconds on a loaded core. _Exit, because the worker
+  // thread would otherwise run on into the static destructors that exit() calls.
+  [[noreturn]] static void exit_while_learning() {
+    log(LogLevel::kInfo, "a model was being learnt: exiting without waiting for it");
+    std::fflush(nullptr);
+    std::_Exit(0);
   }
 };
 
