@@ -61,6 +61,96 @@ Status read_file_bytes(const std::string& path, std::vector<std::uint8_t>* bytes
   return Status::kOk;
 }
 
+namespace {
+
+/// What a file that is not a regular one is, in words ("" for a regular file).
+const char* not_regular(mode_t mode) {
+  if (S_ISREG(mode)) return "";
+  if (S_ISDIR(mode)) return "is a directory";
+  if (S_ISFIFO(mode)) return "is a FIFO";
+  if (S_ISCHR(mode)) return "is a character device";
+  if (S_ISBLK(mode)) return "is a block device";
+  if (S_ISSOCK(mode)) return "is a socket";
+  return "is not a regular file";
+}
+
+/// read_regular_file's body for either buffer type.
+template <typename Buffer>
+Status read_regular(const std::string& path, const ReadLimits& limits, Buffer* out, std::string* error) {
+  auto refuse = [&](const std::string& why, int fd) {
+    if (fd >= 0) ::close(fd);
+    if (error) *error = path + ": " + why;
+    return Status::kIoError;
+  };
+  auto sys = [&](const char* what) { return std::string(what) + " (" + std::strerror(errno) + ")"; };
+  const int flags = O_RDONLY | O_NONBLOCK | O_CLOEXEC | (limits.follow_symlink ? 0 : O_NOFOLLOW);
+  const int fd = ::open(path.c_str(), flags);
+  if (fd < 0 && errno == ELOOP && !limits.follow_symlink) return refuse("is a symbolic link", -1);
+  if (fd < 0) return refuse(sys("cannot open"), -1);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return refuse(sys("cannot stat"), fd);
+  if (const std::string what = not_regular(st.st_mode); !what.empty()) return refuse(what + ", not a regular file", fd);
+  const std::string limit = "more than the limit of " + std::to_string(limits.max_bytes) + " bytes";
+  if (static_cast<std::uintmax_t>(st.st_size) > limits.max_bytes)
+    return refuse("is " + std::to_string(st.st_size) + " bytes, " + limit, fd);
+  Buffer data;
+  data.reserve(static_cast<std::size_t>(st.st_size));
+  char chunk[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return refuse(sys("read failed"), fd);
+    if (n == 0) break;
+    if (data.size() + static_cast<std::size_t>(n) > limits.max_bytes) return refuse("holds " + limit, fd);
+    data.insert(data.end(), chunk, chunk + n);
+  }
+  ::close(fd);
+  *out = std::move(data);
+  return Status::kOk;
+}
+
+}  // namespace
+
+Status read_regular_file(const std::string& path, const ReadLimits& limits, std::vector<std::uint8_t>* bytes,
+                         std::string* error) {
+  return read_regular(path, limits, bytes, error);
+}
+
+Status read_regular_file(const std::string& path, const ReadLimits& limits, std::string* text, std::string* error) {
+  return read_regular(path, limits, text, error);
+}
+
+Status write_new_file(const std::string& path, const void* data, std::size_t size, std::string* error) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  auto fail = [&](const char* what) {
+    if (error) *error = path + ": " + what + " (" + std::strerror(errno) + ")";
+    if (fd >= 0) ::unlink(path.c_str());
+    return Status::kIoError;
+  };
+  if (fd < 0) return fail("cannot create");
+  const auto* bytes = static_cast<const char*>(data);
+  for (std::size_t off = 0; off < size;) {
+    const ssize_t n = ::write(fd, bytes + off, size - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = ENOSPC;
+      const int e = errno;
+      ::close(fd);
+      errno = e;
+      return fail("write failed");
+    }
+    off += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const int e = errno;
+    ::close(fd);
+    errno = e;
+    return fail("fsync failed");
+  }
+  if (::close(fd) != 0) return fail("close failed");
+  return Status::kOk;
+}
+
 Status write_file_atomic(const std::string& path, const std::string& text, std::string* error) {
   return write_file_atomic(path, text.data(), text.size(), error);
 }
