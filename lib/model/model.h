@@ -54,7 +54,8 @@ struct Model {
 /// Checks the invariants every consumer relies on: positive image size, unique
 /// link ids, parents that exist, a forest (no cycles), joints between existing
 /// links matching the parent relation, finite numbers. Returns an empty string
-/// when valid, else the first problem found, in words.
+/// when valid, else the first problem found, in words. O(n log n) in the links and
+/// joints, so a huge (hostile) model costs little more than its parsing.
 std::string validate_model(const Model& m);
 
 }  // namespace mn
