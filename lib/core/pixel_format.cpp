@@ -7,13 +7,15 @@
 //   src.data or gray.data, width/height <= 0 -> kInvalidArgument; wrong channel count
 //   (gray 1, rgb 3) -> kInvalidArgument; output width/height != src -> kSizeMismatch;
 //   YUYV odd width, NV12 odd width or height -> kUnsupportedFormat; any stride smaller
-//   than its row (negative strides included) -> kInvalidArgument; size_bytes too small
-//   -> kTruncatedFrame.
+//   than its row (negative strides included) -> kInvalidArgument; a stride whose plane
+//   size overflows -> kInvalidArgument; size_bytes too small -> kTruncatedFrame; then a
+//   separate UV plane's own checks (check_uv_plane).
 // - NV12 with uv_data == nullptr: the UV plane starts at data + stride_bytes * height
 //   and has stride_bytes too (one V4L2 buffer); uv_stride_bytes is ignored and
 //   size_bytes must cover both planes. With a separate uv_data, size_bytes is checked
-//   against plane 0 alone (FrameView carries one size); the caller vouches for the UV
-//   plane's uv_stride_bytes * (height / 2 - 1) + width bytes.
+//   against plane 0 alone; the UV plane's uv_stride_bytes * (height / 2 - 1) + width
+//   bytes must not overflow and must fit uv_size_bytes, or, when that is 0 (the C API
+//   carries no UV size), must not exceed plane 0's bytes.
 // - Outputs must not overlap the input or each other; that is not checked.
 #include "core/pixel_format.h"
 
@@ -79,34 +81,76 @@ std::size_t frame_bytes_needed(PixelFormat f, int width, int height, std::ptrdif
   return stride * full_rows + static_cast<std::size_t>(row);
 }
 
-namespace detail {
+namespace {
 
-Status check_conversion(const FrameView& src, const GrayView& gray, const RgbView& rgb) {
-  if (!format_known(src.format)) return Status::kInvalidArgument;
-  if (src.data == nullptr || gray.data == nullptr) return Status::kInvalidArgument;
-  if (src.width <= 0 || src.height <= 0) return Status::kInvalidArgument;
+/// The bytes a separate UV plane reaches from uv_data (rows of uv_stride_bytes, the last
+/// one `width` bytes), or 0 when that overflows.
+std::size_t uv_extent(const FrameView& src) {
+  const std::size_t rows = static_cast<std::size_t>(src.height) / 2 - 1;
+  const std::size_t stride = static_cast<std::size_t>(src.uv_stride_bytes);
+  const std::size_t w = static_cast<std::size_t>(src.width);
+  if (rows != 0 && stride > (SIZE_MAX - w) / rows) return 0;
+  return stride * rows + w;
+}
 
+/// A separate UV plane's checks, after plane 0's.
+Status check_uv_plane(const FrameView& src, std::size_t plane0_needed, const char** why) {
+  auto refuse = [why](Status s, const char* msg) {
+    if (why) *why = msg;
+    return s;
+  };
+  if (src.uv_stride_bytes < src.width) return refuse(Status::kInvalidArgument, "UV stride is smaller than a UV row");
+  const std::size_t extent = uv_extent(src);
+  if (extent == 0) return refuse(Status::kInvalidArgument, "UV stride overflows the UV plane's size");
+  if (src.uv_size_bytes != 0)
+    return extent > src.uv_size_bytes ? refuse(Status::kTruncatedFrame, "UV plane is smaller than its stride needs")
+                                      : Status::kOk;
+  // No size given: NV12's UV plane is half of plane 0, whose size is known, so a stride
+  // that makes it larger than plane 0 is a hostile or mistaken one.
+  if (extent > plane0_needed)
+    return refuse(Status::kInvalidArgument, "UV stride makes the UV plane larger than plane 0 (uv_size_bytes unset)");
+  return Status::kOk;
+}
+
+}  // namespace
+
+Status check_frame(const FrameView& src, const GrayView& gray, const RgbView& rgb, const char** why) {
+  auto refuse = [why](Status s, const char* msg) {
+    if (why) *why = msg;
+    return s;
+  };
+  if (!format_known(src.format)) return refuse(Status::kInvalidArgument, "unknown pixel format");
+  if (src.data == nullptr || gray.data == nullptr) return refuse(Status::kInvalidArgument, "null data");
+  if (src.width <= 0 || src.height <= 0) return refuse(Status::kInvalidArgument, "width or height not positive");
   const bool want_rgb = rgb.data != nullptr;
-  if (gray.channels != 1 || (want_rgb && rgb.channels != 3)) return Status::kInvalidArgument;
-  if (gray.width != src.width || gray.height != src.height) return Status::kSizeMismatch;
-  if (want_rgb && (rgb.width != src.width || rgb.height != src.height)) return Status::kSizeMismatch;
-
-  if (!size_supported(src.format, src.width, src.height)) return Status::kUnsupportedFormat;
-
+  if (gray.channels != 1 || (want_rgb && rgb.channels != 3))
+    return refuse(Status::kInvalidArgument, "output channel count is wrong");
+  if (gray.width != src.width || gray.height != src.height ||
+      (want_rgb && (rgb.width != src.width || rgb.height != src.height)))
+    return refuse(Status::kSizeMismatch, "output size differs from the frame's");
+  if (!size_supported(src.format, src.width, src.height))
+    return refuse(Status::kUnsupportedFormat, "width or height not even, as the format needs");
   const std::ptrdiff_t w = src.width;
-  if (src.stride_bytes < row_bytes(src.format, src.width)) return Status::kInvalidArgument;
-  if (gray.stride_bytes < w) return Status::kInvalidArgument;
-  if (want_rgb && rgb.stride_bytes < 3 * w) return Status::kInvalidArgument;
+  if (src.stride_bytes < row_bytes(src.format, src.width))
+    return refuse(Status::kInvalidArgument, "stride is smaller than a row");
+  if (gray.stride_bytes < w || (want_rgb && rgb.stride_bytes < 3 * w))
+    return refuse(Status::kInvalidArgument, "output stride is smaller than a row");
   const bool separate_uv = src.format == PixelFormat::kNv12 && src.uv_data != nullptr;
-  if (separate_uv && src.uv_stride_bytes < w) return Status::kInvalidArgument;
-
+  if (separate_uv && src.uv_stride_bytes < w)
+    return refuse(Status::kInvalidArgument, "UV stride is smaller than a UV row");
   // A separate UV plane is not in size_bytes: check plane 0 alone (a GREY plane).
   const std::size_t needed = separate_uv
                                  ? frame_bytes_needed(PixelFormat::kGrey, src.width, src.height, src.stride_bytes)
                                  : frame_bytes_needed(src.format, src.width, src.height, src.stride_bytes);
-  if (needed == 0) return Status::kInvalidArgument;  // only when the size overflows size_t
-  if (src.size_bytes < needed) return Status::kTruncatedFrame;
-  return Status::kOk;
+  if (needed == 0) return refuse(Status::kInvalidArgument, "stride overflows the frame's size");
+  if (src.size_bytes < needed) return refuse(Status::kTruncatedFrame, "size_bytes is smaller than the frame needs");
+  return separate_uv ? check_uv_plane(src, needed, why) : Status::kOk;
+}
+
+namespace detail {
+
+Status check_conversion(const FrameView& src, const GrayView& gray, const RgbView& rgb) {
+  return check_frame(src, gray, rgb, nullptr);
 }
 
 }  // namespace detail

@@ -32,7 +32,9 @@ const char* pixel_format_str(PixelFormat f);
 /// NV12, `uv_data`/`uv_stride_bytes` is the UV plane; when `uv_data` is null the UV
 /// plane is taken to follow plane 0 directly (data + stride_bytes * height), as in a
 /// single V4L2 buffer. `size_bytes` is how many bytes the buffer really holds
-/// (V4L2 bytesused), checked against what the format needs.
+/// (V4L2 bytesused), checked against what the format needs; `uv_size_bytes` what a
+/// separate UV plane holds, 0 when unknown (then the UV plane may not be larger than
+/// plane 0, as no real NV12 layout makes it).
 struct FrameView {
   PixelFormat format = PixelFormat::kGrey;
   const std::uint8_t* data = nullptr;
@@ -42,6 +44,7 @@ struct FrameView {
   const std::uint8_t* uv_data = nullptr;
   std::ptrdiff_t uv_stride_bytes = 0;
   std::size_t size_bytes = 0;
+  std::size_t uv_size_bytes = 0;
 };
 
 /// The fewest bytes a single contiguous buffer of this format, size and stride must
@@ -61,6 +64,11 @@ std::size_t frame_bytes_needed(PixelFormat f, int width, int height, std::ptrdif
 ///   clamp to [0, 255]; >> is an arithmetic shift. YUYV shares U, V across each pixel
 ///   pair; NV12 across each 2x2 block.
 Status convert_frame(const FrameView& src, GrayView gray, RgbView rgb);
+
+/// The checks convert_frame runs before any kernel, with what is wrong in *why (a static
+/// string, left alone when kOk; `why` may be null): a caller can report a refused
+/// frame's reason without a second set of checks. Never allocates.
+Status check_frame(const FrameView& src, const GrayView& gray, const RgbView& rgb, const char** why);
 
 /// The scalar reference with the same contract.
 Status convert_frame_reference(const FrameView& src, GrayView gray, RgbView rgb);
