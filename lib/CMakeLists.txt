@@ -21,7 +21,8 @@ mn_target_defaults(marionette_core)
 
 # lib/model: the articulated model, its file format (model.json) and its link textures
 # (model_bundle: PNG through libpng; cv::Mat from opencv_core only, never imgcodecs).
-add_library(marionette_model STATIC model/model.cpp model/model_io.cpp model/model_bundle.cpp)
+add_library(marionette_model STATIC model/model.cpp model/model_io.cpp model/model_bundle.cpp model/model_save.cpp
+            model/model_generation.cpp)
 target_link_libraries(marionette_model PUBLIC marionette_core opencv_core
   PRIVATE nlohmann_json::nlohmann_json PkgConfig::PNG)
 mn_target_defaults(marionette_model)

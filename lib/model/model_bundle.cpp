@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // model.json with its link textures (see model_bundle.h). The PNG coding is libpng's
 // simplified API working on memory, so that every byte read or written goes through
-// core/file_io (one place for I/O errors and for atomic, fsynced writes).
+// core/file_io (one place for I/O errors and limits). Saving is in model_save.cpp.
 #include "model/model_bundle.h"
 
 #include <png.h>
 
 #include <filesystem>
 #include <new>
-#include <set>
 #include <utility>
 
 #include "core/file_io.h"
@@ -84,34 +83,31 @@ Status decode_rgba_png(const std::vector<std::uint8_t>& bytes, int want_w, int w
   return Status::kOk;
 }
 
-/// Encodes one CV_8UC4 RGBA picture as an 8-bit RGBA PNG in memory.
-Status encode_rgba_png(const cv::Mat& rgba, std::vector<std::uint8_t>* png, std::string* why) {
-  png_image img{};
-  img.version = PNG_IMAGE_VERSION;
-  img.width = static_cast<png_uint_32>(rgba.cols);
-  img.height = static_cast<png_uint_32>(rgba.rows);
-  img.format = PNG_FORMAT_RGBA;
-  // Textures are read back by this library only, at every model load: favour speed
-  // (libpng's own advice for such files), which matters on a kiosk's small ARM core.
-  img.flags = PNG_IMAGE_FLAG_FAST;
-  // One pass into a buffer of the worst-case size (libpng's bound), then trimmed, rather
-  // than compressing twice to learn the size first.
-  png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(img);
-  std::vector<std::uint8_t> buf;
-  try {
-    buf.resize(size);
-  } catch (const std::bad_alloc&) {
-    *why = "no memory to encode a " + size_str(rgba.cols, rgba.rows) + " texture";
-    return Status::kOutOfMemory;
+/// Why the folder that `path` (a texture) is in is not inside the model's folder `dir`,
+/// or "". Only names with a folder in them can leave it (through a symlinked folder):
+/// O_NOFOLLOW covers the file itself.
+std::string folder_escape(const fs::path& dir, const std::string& path) {
+  const fs::path folder = fs::path(path).parent_path();
+  if (folder == dir) return "";
+  std::error_code ec1, ec2;
+  const fs::path real_dir = fs::canonical(dir.empty() ? "." : dir, ec1);
+  const fs::path real = fs::canonical(folder, ec2);
+  if (ec1 || ec2) return "";  // the open reports a missing folder itself
+  const auto rel = real.lexically_relative(real_dir);
+  if (!rel.empty() && *rel.begin() != "..") return "";
+  return "is in a folder outside the model's (through a symbolic link)";
+}
+
+/// Reads one texture's bytes: a regular file, no symbolic link, at most
+/// kTextureMaxFileBytes, in the model's folder. kIoError with the reason in *why.
+Status read_texture(const fs::path& dir, const std::string& path, std::vector<std::uint8_t>* bytes, std::string* why) {
+  if (std::string escape = folder_escape(dir, path); !escape.empty()) {
+    *why = escape;
+    return Status::kIoError;
   }
-  if (!png_image_write_to_memory(&img, buf.data(), &size, 0, rgba.data, static_cast<png_int_32>(rgba.step), nullptr)) {
-    *why = std::string("PNG encoding failed (libpng: ") + img.message + ")";
-    png_image_free(&img);
-    return Status::kInvalidArgument;
-  }
-  buf.resize(size);
-  *png = std::move(buf);
-  return Status::kOk;
+  const Status s = read_regular_file(path, {kTextureMaxFileBytes, false}, bytes, why);
+  if (s != Status::kOk && why->rfind(path + ": ", 0) == 0) why->erase(0, path.size() + 2);  // the path leads ours
+  return s;
 }
 
 }  // namespace
@@ -141,10 +137,8 @@ Status load_model_textures(const std::string& model_path, const Model& m, std::v
                                               " cannot hold a texture in a " + size_str(m.width, m.height) + " model");
     std::vector<std::uint8_t> bytes;
     std::string why;
-    if (read_file_bytes(path, &bytes, &why) != Status::kOk) {
-      if (why.rfind(path + ": ", 0) == 0) why.erase(0, path.size() + 2);  // the path leads our message already
+    if (read_texture(dir, path, &bytes, &why) != Status::kOk)
       return refuse(Status::kIoError, path + ": cannot read " + who + "'s texture: " + why);
-    }
     cv::Mat rgba;
     if (const Status s = decode_rgba_png(bytes, l.bbox.w, l.bbox.h, &rgba, &why); s != Status::kOk)
       return refuse(s, path + ": " + who + "'s texture: " + why);
@@ -164,65 +158,6 @@ Status load_model_bundle(const std::string& path, ModelBundle* out, std::string*
   if (const Status s = load_model_textures(path, b.model, &b.textures, error); s != Status::kOk) return s;
   *out = std::move(b);
   return Status::kOk;
-}
-
-Status save_model_bundle(const std::string& path, const Model& m, const std::vector<cv::Mat>& rgba,
-                         std::string* error) {
-  auto refuse = [&](Status s, const std::string& msg) {
-    if (error) *error = path + ": " + msg;
-    return s;
-  };
-  if (std::string why = validate_model(m); !why.empty())
-    return refuse(Status::kInvalidArgument, "refusing to write an invalid model: " + why);
-  if (rgba.size() != m.links.size())
-    return refuse(Status::kInvalidArgument, "refusing to write " + std::to_string(rgba.size()) + " textures for " +
-                                                std::to_string(m.links.size()) + " links");
-  Model named = m;
-  const std::string model_name = fs::path(path).filename().string();
-  std::set<std::string> names;
-  for (std::size_t i = 0; i < named.links.size(); ++i) {
-    ModelLink& l = named.links[i];
-    const std::string who = "link " + std::to_string(l.id);
-    if (l.texture.empty()) l.texture = "link" + std::to_string(l.id) + ".png";
-    if (std::string why = texture_name_problem(l.texture); !why.empty())
-      return refuse(Status::kInvalidArgument, who + " " + why);
-    // write_file_atomic's temporary files are NAME.tmp.XXXXXX: a texture named like one
-    // could be taken for one (and one left by a crash for a texture).
-    if (l.texture.find(".tmp") != std::string::npos)
-      return refuse(Status::kInvalidArgument,
-                    who + "'s texture name \"" + l.texture + "\" holds .tmp, which temporary files use");
-    if (!names.insert(fs::path(l.texture).lexically_normal().string()).second)
-      return refuse(Status::kInvalidArgument, who + " shares the texture name \"" + l.texture + "\" with another link");
-    if (fs::path(l.texture).lexically_normal() == fs::path(model_name))
-      return refuse(Status::kInvalidArgument, who + "'s texture would overwrite the model file");
-    const cv::Mat& t = rgba[i];
-    if (l.bbox.w <= 0 || l.bbox.h <= 0)
-      return refuse(Status::kInvalidArgument,
-                    who + " has an empty box (" + size_str(l.bbox.w, l.bbox.h) + "): a PNG cannot be empty");
-    if (t.cols != l.bbox.w || t.rows != l.bbox.h)
-      return refuse(Status::kInvalidArgument, who + "'s texture is " + size_str(t.cols, t.rows) + " but its box is " +
-                                                  size_str(l.bbox.w, l.bbox.h));
-    if (t.type() != CV_8UC4) return refuse(Status::kInvalidArgument, who + "'s texture is not 8-bit RGBA (CV_8UC4)");
-  }
-  // Every PNG is encoded before the first write, so an encoding failure touches no file.
-  std::vector<std::vector<std::uint8_t>> pngs(rgba.size());
-  for (std::size_t i = 0; i < rgba.size(); ++i) {
-    std::string why;
-    if (const Status s = encode_rgba_png(rgba[i], &pngs[i], &why); s != Status::kOk)
-      return refuse(s, "link " + std::to_string(named.links[i].id) + "'s texture: " + why);
-  }
-  const fs::path dir = model_dir(path);
-  std::set<std::string> texture_dirs;  // a texture name may put it in a folder below the model's
-  for (std::size_t i = 0; i < pngs.size(); ++i) {
-    const std::string tex = sidecar_path(dir, named.links[i].texture);
-    if (const Status s = write_file_atomic(tex, pngs[i].data(), pngs[i].size(), error); s != Status::kOk) return s;
-    texture_dirs.insert(fs::path(tex).parent_path().string());
-  }
-  // The textures' renames reach the disk before the model's does (see sync_directory).
-  for (const std::string& d : texture_dirs)
-    if (const Status s = sync_directory(d, error); s != Status::kOk) return s;
-  if (const Status s = save_model(path, named, error); s != Status::kOk) return s;
-  return sync_directory(dir.string(), error);
 }
 
 }  // namespace mn

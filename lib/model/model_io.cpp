@@ -4,8 +4,11 @@
 // refused with a reason that names the field.
 #include "model/model_io.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
+#include <vector>
 
 #include "core/file_io.h"
 
@@ -32,7 +35,10 @@ double number(const json& obj, const char* name, const std::string& where) {
 }
 
 // An integer within +-1e9 (a JSON number above INT64_MAX would wrap if read as signed).
+// A number written with an exponent or a fraction parses as a float: one beyond the
+// range is called out of range, which is what is wrong with it.
 int integer_value(const json& v, const std::string& what) {
+  if (v.is_number_float() && !(std::fabs(v.get<double>()) <= 1e9)) throw FieldError(what + " is out of range");
   if (!v.is_number_integer()) throw FieldError(what + " is not an integer");
   if (v.is_number_unsigned() && v.get<std::uint64_t>() > 1000000000u) throw FieldError(what + " is out of range");
   const auto x = v.get<std::int64_t>();
@@ -84,11 +90,37 @@ ModelJoint parse_joint(const json& j, std::size_t index) {
   return k;
 }
 
+/// Parses `text`, refusing nesting deeper than kModelMaxDepth (so that a file of
+/// nothing but "[" costs no more than its own size) and a key given twice in one object
+/// (nlohmann keeps the last silently, so the file would not mean what it seems to).
+json parse_limited(const std::string& text) {
+  std::vector<std::set<std::string>> keys;  // one set per open object or array
+  auto check = [&keys](int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (keys.size() >= kModelMaxDepth)
+          throw FieldError("nested deeper than " + std::to_string(kModelMaxDepth) + " levels");
+        keys.emplace_back();
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end: keys.pop_back(); break;
+      case json::parse_event_t::key:
+        if (!keys.back().insert(parsed.get<std::string>()).second)
+          throw FieldError("duplicate key \"" + parsed.get<std::string>() + "\"");
+        break;
+      case json::parse_event_t::value: break;
+    }
+    return true;
+  };
+  return json::parse(text, check);
+}
+
 }  // namespace
 
 Status parse_model_json(const std::string& text, Model* out, std::string* error) {
   try {
-    const json j = json::parse(text);
+    const json j = parse_limited(text);
     const std::string where = "model";
     const json& fmt = field(j, "format", where);
     if (!fmt.is_string() || fmt.get<std::string>() != "marionette-model")
@@ -151,7 +183,7 @@ std::string model_to_json(const Model& m) {
 
 Status load_model(const std::string& path, Model* out, std::string* error) {
   std::string text, why;
-  if (Status s = read_text_file(path, &text, error); s != Status::kOk) return s;
+  if (Status s = read_regular_file(path, {kModelMaxFileBytes, true}, &text, error); s != Status::kOk) return s;
   const Status s = parse_model_json(text, out, &why);
   if (s != Status::kOk && error) *error = path + ": " + why;
   return s;

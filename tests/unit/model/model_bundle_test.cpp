@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <set>
 
 #include "core/file_io.h"
 #include "model/model_io.h"
@@ -118,6 +119,12 @@ class ModelBundleTest : public ::testing::Test {
     EXPECT_TRUE(out.model.links.empty());
     EXPECT_TRUE(out.textures.empty());
   }
+  /// Where the saved model keeps link i's texture (its generation's name).
+  fs::path Tex(std::size_t i) const {
+    Model saved;
+    EXPECT_EQ(load_model(model_path, &saved, nullptr), Status::kOk);
+    return i < saved.links.size() ? dir / saved.links[i].texture : dir / "missing";
+  }
   /// Nothing at all in the directory (no model, no texture, no temporary file).
   bool DirEmpty() const { return fs::is_empty(dir); }
 
@@ -129,16 +136,18 @@ class ModelBundleTest : public ::testing::Test {
 
 TEST_F(ModelBundleTest, RoundTripsEveryPixelExactly) {
   SaveGood();
-  EXPECT_TRUE(fs::exists(dir / "link0.png"));
-  EXPECT_TRUE(fs::exists(dir / "link3.png"));
-  EXPECT_TRUE(fs::exists(dir / "link7.png"));  // the empty name became link<ID>.png
+  // The first generation's names, whatever the names in the model saved.
+  EXPECT_EQ(Tex(0), dir / "model.1.link0.png");
+  EXPECT_EQ(Tex(1), dir / "model.1.link3.png");
+  EXPECT_EQ(Tex(2), dir / "model.1.link7.png");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 4);
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "a temporary file left: " << e.path();
   ModelBundle b;
   std::string err;
   ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
   ASSERT_EQ(b.model.links.size(), 3u);
-  EXPECT_EQ(b.model.links[2].texture, "link7.png");  // and the saved model records it
+  EXPECT_EQ(b.model.links[2].texture, "model.1.link7.png");  // and the saved model records it
   EXPECT_EQ(b.model.links[1].bbox.w, 33);
   EXPECT_EQ(b.model.joints.size(), 2u);
   ASSERT_EQ(b.textures.size(), 3u);
@@ -146,7 +155,7 @@ TEST_F(ModelBundleTest, RoundTripsEveryPixelExactly) {
 
   // The file is a plain 8-bit RGBA PNG (IHDR: bit depth 8, colour type 6) that any
   // PNG reader takes.
-  const auto png = ReadBytes(dir / "link3.png");
+  const auto png = ReadBytes(Tex(1));
   ASSERT_GT(png.size(), 26u);
   EXPECT_EQ(png[1], 'P');
   EXPECT_EQ(png[24], 8);
@@ -154,9 +163,14 @@ TEST_F(ModelBundleTest, RoundTripsEveryPixelExactly) {
 }
 
 TEST_F(ModelBundleTest, TexturesMayLiveInAFolderBelowTheModel) {
-  fs::create_directories(dir / "tex");
-  model.links[1].texture = "tex/upper.png";
+  // The library saves beside model.json; a model put together by hand may use a folder.
   SaveGood();
+  fs::create_directories(dir / "tex");
+  fs::rename(Tex(1), dir / "tex" / "upper.png");
+  Model m;
+  ASSERT_EQ(load_model(model_path, &m, nullptr), Status::kOk);
+  m.links[1].texture = "tex/upper.png";
+  ASSERT_EQ(save_model(model_path, m, nullptr), Status::kOk);
   ModelBundle b;
   std::string err;
   ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
@@ -170,8 +184,8 @@ TEST_F(ModelBundleTest, ReadsOtherPngTypesAsRgba) {
   cv::Mat gray(21, 33, CV_8UC1), rgb(9, 17, CV_8UC3);
   cv::randu(gray, 0, 256);
   cv::randu(rgb, 0, 256);
-  WriteBytes(dir / "link3.png", EncodePng(gray, PNG_FORMAT_GRAY));
-  WriteBytes(dir / "link7.png", EncodePng(rgb, PNG_FORMAT_RGB));
+  WriteBytes(Tex(1), EncodePng(gray, PNG_FORMAT_GRAY));
+  WriteBytes(Tex(2), EncodePng(rgb, PNG_FORMAT_RGB));
   ModelBundle b;
   std::string err;
   ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
@@ -202,72 +216,69 @@ TEST_F(ModelBundleTest, RefusesTextureNamesThatLeaveTheModelsFolder) {
     EXPECT_EQ(load_model_textures(model_path, m, &out, &err), Status::kCorruptData) << name;
     EXPECT_NE(err.find("link 3"), std::string::npos) << err;
     EXPECT_TRUE(out.empty());
-    EXPECT_EQ(save_model_bundle(model_path, m, textures, &err), Status::kInvalidArgument) << name;
-    EXPECT_NE(err.find("link 3"), std::string::npos) << err;
-    EXPECT_TRUE(DirEmpty()) << name;
   }
   // In model.json itself, with the file named.
   SaveGood();
   std::string text;
   ASSERT_EQ(read_text_file(model_path, &text, nullptr), Status::kOk);
-  text.replace(text.find("\"link3.png\""), 11, "\"../link3.png\"");
+  text.replace(text.find("\"model.1.link3.png\""), 19, "\"../link3.png\"");
   ASSERT_EQ(write_file_atomic(model_path, text, nullptr), Status::kOk);
   ExpectLoadRefused(Status::kCorruptData, model_path);
 }
 
 TEST_F(ModelBundleTest, RefusesAMissingTexture) {
   SaveGood();
-  fs::remove(dir / "link3.png");
-  ExpectLoadRefused(Status::kIoError, (dir / "link3.png").string() + ": cannot read link 3's texture: cannot open");
+  fs::remove(Tex(1));
+  ExpectLoadRefused(Status::kIoError, Tex(1).string() + ": cannot read link 3's texture: cannot open");
 }
 
 TEST_F(ModelBundleTest, RefusesATextureThatIsADirectory) {
   SaveGood();
-  fs::remove(dir / "link3.png");
-  fs::create_directory(dir / "link3.png");
-  ExpectLoadRefused(Status::kIoError, (dir / "link3.png").string());
+  fs::remove(Tex(1));
+  fs::create_directory(Tex(1));
+  ExpectLoadRefused(Status::kIoError, Tex(1).string());
 }
 
 TEST_F(ModelBundleTest, RefusesATextureOfTheWrongSize) {
   SaveGood();
   cv::Mat other(21, 34, CV_8UC4, cv::Scalar(1, 2, 3, 4));
-  WriteBytes(dir / "link3.png", EncodePng(other, PNG_FORMAT_RGBA));
+  WriteBytes(Tex(1), EncodePng(other, PNG_FORMAT_RGBA));
   ExpectLoadRefused(Status::kCorruptData, "texture is 34x21 but the link's box is 33x21");
 }
 
 TEST_F(ModelBundleTest, RefusesATruncatedPng) {
   SaveGood();
-  auto png = ReadBytes(dir / "link0.png");
+  auto png = ReadBytes(Tex(0));
   png.resize(png.size() / 2);
-  WriteBytes(dir / "link0.png", png);
-  ExpectLoadRefused(Status::kCorruptData, (dir / "link0.png").string());
+  WriteBytes(Tex(0), png);
+  ExpectLoadRefused(Status::kCorruptData, Tex(0).string());
 }
 
 TEST_F(ModelBundleTest, RefusesAFileThatIsNotAPng) {
   SaveGood();
-  WriteBytes(dir / "link7.png", {'G', 'I', 'F', '8', '9', 'a', 0, 0, 0, 0});
+  WriteBytes(Tex(2), {'G', 'I', 'F', '8', '9', 'a', 0, 0, 0, 0});
   ExpectLoadRefused(Status::kCorruptData, "not a PNG (no PNG signature)");
-  WriteBytes(dir / "link7.png", {});
-  ExpectLoadRefused(Status::kCorruptData, (dir / "link7.png").string() + ": link 7's texture: not a PNG");
+  WriteBytes(Tex(2), {});
+  ExpectLoadRefused(Status::kCorruptData, Tex(2).string() + ": link 7's texture: not a PNG");
   // A PNG signature and then nothing that libpng can read.
-  WriteBytes(dir / "link7.png", {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n', 0, 0, 0});
+  WriteBytes(Tex(2), {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n', 0, 0, 0});
   ExpectLoadRefused(Status::kCorruptData, "not a readable PNG");
 }
 
 TEST_F(ModelBundleTest, RefusesAPngWithADamagedChecksum) {
   SaveGood();
-  auto png = ReadBytes(dir / "link3.png");
+  auto png = ReadBytes(Tex(1));
   png[png.size() / 2] ^= 0x5A;  // inside IDAT: its CRC no longer matches
-  WriteBytes(dir / "link3.png", png);
+  WriteBytes(Tex(1), png);
   ExpectLoadRefused(Status::kCorruptData, "link 3's texture");
 }
 
 TEST_F(ModelBundleTest, NeverHalfLoadsAModelWhoseLastTextureIsCorrupt) {
   SaveGood();
   // model.json and the first two textures are fine; only the last one fails.
-  auto png = ReadBytes(dir / "link7.png");
+  auto png = ReadBytes(Tex(2));
   png.resize(png.size() - 20);
-  WriteBytes(dir / "link7.png", png);
+  WriteBytes(Tex(2), png);
   ExpectLoadRefused(Status::kCorruptData, "link7.png");
   // A bad model.json is refused as load_model refuses it.
   std::ofstream(model_path) << "{\"format\":\"marionette-model\"";
@@ -299,43 +310,68 @@ TEST_F(ModelBundleTest, SaveChecksEverythingBeforeWritingAnything) {
   t = textures;
   t[2] = cv::Mat();
   refused(empty_box, t, "a PNG cannot be empty");
-  Model shared = model;
-  shared.links[2].texture = "link3.png";
-  refused(shared, textures, "shares the texture name");
-  shared.links[2].texture = "./link3.png";  // the same file, spelt otherwise
-  refused(shared, textures, "shares the texture name");
-  Model clobber = model;
-  clobber.links[0].texture = "model.json";
-  refused(clobber, textures, "overwrite the model file");
-  Model temporary = model;
-  temporary.links[2].texture = "link3.png.tmp.Ab12Cd";  // like link3.png's temporary file
-  refused(temporary, textures, "holds .tmp");
 }
 
-TEST_F(ModelBundleTest, AFailedTextureWriteWritesNoModel) {
-  // link3.png cannot be replaced (a non-empty directory is in its place: this stops root
-  // too, unlike file permissions), so the save stops there and model.json never appears.
-  fs::create_directories(dir / "link3.png" / "keep");
+TEST_F(ModelBundleTest, SaveChoosesItsOwnTextureNames) {
+  // Names a caller gives (clashing, temporary-like, the model's own) do not matter.
+  model.links[0].texture = "model.json";
+  model.links[1].texture = "link0.png";
+  model.links[2].texture = "link3.png.tmp.Ab12Cd";
+  SaveGood();
+  EXPECT_EQ(Tex(0), dir / "model.1.link0.png");
+  EXPECT_EQ(Tex(2), dir / "model.1.link7.png");
+  ModelBundle b;
   std::string err;
-  EXPECT_EQ(save_model_bundle(model_path, model, textures, &err), Status::kIoError);
-  EXPECT_NE(err.find("link3.png"), std::string::npos) << err;
-  EXPECT_FALSE(fs::exists(model_path));
-  for (const auto& e : fs::directory_iterator(dir))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "a temporary file left: " << e.path();
-  EXPECT_FALSE(fs::exists(dir / "link7.png"));  // written after link3, so never
+  ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
 }
 
-TEST_F(ModelBundleTest, AFailedModelWriteComesLastAndLeavesNoTemporaryFile) {
-  // model.json cannot be put in place (a non-empty directory holds its name: this stops
-  // root too), after every texture was written: the textures are there, nothing else.
+TEST_F(ModelBundleTest, ASaveOverADirectoryOrToNoNameWritesNothing) {
   fs::create_directories(dir / "model.json" / "keep");
   std::string err;
   EXPECT_EQ(save_model_bundle(model_path, model, textures, &err), Status::kIoError);
-  EXPECT_NE(err.find(model_path), std::string::npos) << err;
-  EXPECT_TRUE(fs::exists(dir / "link7.png")) << "textures are written first";
-  EXPECT_TRUE(fs::is_directory(model_path)) << "nothing was renamed over it";
-  for (const auto& e : fs::directory_iterator(dir))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "a temporary file left: " << e.path();
+  EXPECT_NE(err.find("is a directory"), std::string::npos) << err;
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1) << "only the directory";
+  EXPECT_EQ(save_model_bundle("", model, textures, &err), Status::kIoError);
+  EXPECT_NE(err.find("names no model file"), std::string::npos) << err;
+  EXPECT_EQ(save_model_bundle((dir / "").string(), model, textures, &err), Status::kIoError);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+}
+
+TEST_F(ModelBundleTest, ASecondSaveReplacesTheFirstGenerationWhole) {
+  SaveGood();
+  const auto first = Tex(1);
+  textures = RandomTextures(model, 9);
+  SaveGood();
+  EXPECT_EQ(Tex(1), dir / "model.2.link3.png");
+  EXPECT_FALSE(fs::exists(first)) << "the old generation is removed";
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 4);
+  ModelBundle b;
+  std::string err;
+  ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << err;
+  EXPECT_TRUE(SameBytes(b.textures[1], textures[1]));
+}
+
+TEST_F(ModelBundleTest, ASaveOverAnOlderWritersModelRemovesItsTextures) {
+  // The older writer's names: link<ID>.png, and its temporary files.
+  SaveGood();
+  Model m;
+  ASSERT_EQ(load_model(model_path, &m, nullptr), Status::kOk);
+  for (std::size_t i = 0; i < m.links.size(); ++i) {
+    const std::string old = "link" + std::to_string(m.links[i].id) + ".png";
+    fs::rename(Tex(i), dir / old);
+    m.links[i].texture = old;
+  }
+  ASSERT_EQ(save_model(model_path, m, nullptr), Status::kOk);
+  WriteBytes(dir / "link3.png.tmp.Ab12Cd", {1, 2});
+  WriteBytes(dir / "notes.txt", {1, 2});  // not ours: stays
+  ModelBundle b;
+  std::string err;
+  ASSERT_EQ(load_model_bundle(model_path, &b, &err), Status::kOk) << "older models still load: " << err;
+  SaveGood();
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{"model.json", "model.1.link0.png", "model.1.link3.png", "model.1.link7.png",
+                                          "notes.txt"}));
 }
 
 TEST_F(ModelBundleTest, AReadOnlyFolderWritesNothing) {
