@@ -96,7 +96,7 @@ TEST_P(AcquireScene, MeetsTheIssueTarget) {
   ASSERT_EQ(run_marionette(synth).exit_code, 0);
   const RunResult a = run_marionette({"acquire", d / "seq", "--out", d / "model.json", "--quiet"});
   ASSERT_EQ(a.exit_code, 0) << a.err;
-  EXPECT_TRUE(fs::exists(d / "link0.png"));
+  EXPECT_TRUE(fs::exists(d / "model.1.link0.png"));  // a first save: generation 1
   const RunResult e = run_marionette({"eval", "--gt", d / "seq/gt.json", "--model", d / "model.json", "--json"});
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const json j = json::parse(e.out);

@@ -196,10 +196,12 @@ TEST(Replay, GivesAPoseForEveryFrameTheCalibrationWindowIncluded) {
   const RunResult a = run_marionette({"acquire", d / "seq", "--out", d / "acq/model.json", "--quiet"});
   ASSERT_EQ(a.exit_code, 0) << a.err;
   EXPECT_EQ(read_file(d / "acq/model.json"), read_file(d / "model.json"));
-  for (int i = 0; std::filesystem::exists(d / ("link" + std::to_string(i) + ".png")); ++i)
-    EXPECT_EQ(read_file(d / ("acq/link" + std::to_string(i) + ".png")),
-              read_file(d / ("link" + std::to_string(i) + ".png")))
-        << "link " << i;
+  const json saved = json::parse(read_file(d / "model.json"));
+  ASSERT_FALSE(saved["links"].empty());
+  for (const json& l : saved["links"]) {
+    const std::string tex = l["texture"].get<std::string>();  // the same name in both: model.json is equal
+    EXPECT_EQ(read_file(d / "acq" / tex), read_file(d / tex)) << tex;
+  }
   const RunResult e = run_marionette(
       {"eval", "--gt", d / "seq/gt.json", "--model", d / "model.json", "--poses", d / "messages.jsonl", "--json"});
   ASSERT_EQ(e.exit_code, 0) << e.err;
