@@ -15,10 +15,11 @@
 //   size_bytes must cover both planes. With a separate uv_data, size_bytes is checked
 //   against plane 0 alone; the UV plane's uv_stride_bytes * (height / 2 - 1) + width
 //   bytes must not overflow and must fit uv_size_bytes, or, when that is 0 (the C API
-//   carries no UV size), must not exceed plane 0's bytes.
+//   carries no UV size), must not exceed twice plane 0's bytes.
 // - Outputs must not overlap the input or each other; that is not checked.
 #include "core/pixel_format.h"
 
+#include <algorithm>
 #include <cstdint>
 
 namespace mn {
@@ -105,10 +106,11 @@ Status check_uv_plane(const FrameView& src, std::size_t plane0_needed, const cha
   if (src.uv_size_bytes != 0)
     return extent > src.uv_size_bytes ? refuse(Status::kTruncatedFrame, "UV plane is smaller than its stride needs")
                                       : Status::kOk;
-  // No size given: NV12's UV plane is half of plane 0, whose size is known, so a stride
-  // that makes it larger than plane 0 is a hostile or mistaken one.
-  if (extent > plane0_needed)
-    return refuse(Status::kInvalidArgument, "UV stride makes the UV plane larger than plane 0 (uv_size_bytes unset)");
+  // No size given: NV12's UV plane is half of plane 0, whose size is known; twice plane
+  // 0 leaves room for any padding of the UV rows and still refuses a hostile stride.
+  if (extent - std::min(extent, plane0_needed) > plane0_needed)
+    return refuse(Status::kInvalidArgument,
+                  "UV stride makes the UV plane larger than twice plane 0 (uv_size_bytes unset)");
   return Status::kOk;
 }
 

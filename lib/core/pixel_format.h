@@ -34,7 +34,7 @@ const char* pixel_format_str(PixelFormat f);
 /// single V4L2 buffer. `size_bytes` is how many bytes the buffer really holds
 /// (V4L2 bytesused), checked against what the format needs; `uv_size_bytes` what a
 /// separate UV plane holds, 0 when unknown (then the UV plane may not be larger than
-/// plane 0, as no real NV12 layout makes it).
+/// twice plane 0: a real NV12 UV plane is half of it).
 struct FrameView {
   PixelFormat format = PixelFormat::kGrey;
   const std::uint8_t* data = nullptr;

@@ -21,7 +21,6 @@
 namespace mn {
 namespace {
 
-
 std::atomic<SaveFaultHook> g_hook{nullptr};
 std::atomic<void*> g_hook_user{nullptr};
 

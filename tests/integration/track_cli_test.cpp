@@ -200,7 +200,7 @@ TEST(Replay, GivesAPoseForEveryFrameTheCalibrationWindowIncluded) {
   ASSERT_FALSE(saved["links"].empty());
   for (const json& l : saved["links"]) {
     const std::string tex = l["texture"].get<std::string>();  // the same name in both: model.json is equal
-    EXPECT_EQ(read_file(d / "acq" / tex), read_file(d / tex)) << tex;
+    EXPECT_EQ(read_file(d / ("acq/" + tex)), read_file(d / tex)) << tex;
   }
   const RunResult e = run_marionette(
       {"eval", "--gt", d / "seq/gt.json", "--model", d / "model.json", "--poses", d / "messages.jsonl", "--json"});

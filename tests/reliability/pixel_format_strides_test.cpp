@@ -62,7 +62,7 @@ TEST(PixelFormatHostileStrides, SeparateUvPlane) {
   v.uv_stride_bytes = kW;
   EXPECT_EQ(convert_frame(v, b.g(), b.c()), Status::kOk);  // the sane layout
   v.uv_stride_bytes = kMiB;
-  ExpectRefused(v, b, Status::kInvalidArgument, "UV plane larger than plane 0");
+  ExpectRefused(v, b, Status::kInvalidArgument, "UV plane larger than twice plane 0");
   v.uv_stride_bytes = PTRDIFF_MAX;
   ExpectRefused(v, b, Status::kInvalidArgument, "UV stride overflows");
   // With the UV plane's size given, it is checked against that instead.
